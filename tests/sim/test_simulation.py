@@ -140,6 +140,55 @@ def test_ground_truth_labels():
     assert {s["id"] for s in gt["sensors"]} == {s.id for s in sim.sensors}
 
 
+def test_intact_frequencies_cached_per_bridge(monkeypatch):
+    """The intact modal analysis runs once per bridge definition: equal to a fresh one, a
+    changed bridge (or mode count) is recomputed, the cache stays bounded, and no caller can
+    alter a cached value."""
+    from vbi_ros.physics.beam import Beam
+    from vbi_ros.sim import build
+    from vbi_ros.sim import simulation as simmod
+    from vbi_ros.sim.scenario import load_scenario
+
+    monkeypatch.setattr(simmod, "_INTACT_OMEGA", type(simmod._INTACT_OMEGA)())
+    calls = []
+    real = Beam.modes
+
+    def counting(self, *a, **k):
+        calls.append(len(self.cracks))
+        return real(self, *a, **k)
+
+    monkeypatch.setattr(Beam, "modes", counting)
+    base = load_scenario(SMALL).resolved_dict()
+
+    def fresh(scn):
+        br = scn.bridge
+        return real(build.build_beam(scn, intact=True), br.n_modes, br.modal_method,
+                    **build.modal_options(scn)).omega
+
+    a = Simulation(scenario_from_dict(base)).intact_omega()
+    a[:] = 0.0                      # a caller's copy: the cache is not touched
+    b = Simulation(scenario_from_dict({**base, "seed": 7})).intact_omega()
+    assert calls.count(0) == 1      # one intact analysis for both
+    np.testing.assert_array_equal(b, fresh(scenario_from_dict(base)))
+    other = {**base, "bridge": {**base["bridge"], "n_modes": base["bridge"]["n_modes"] + 1}}
+    c = Simulation(scenario_from_dict(other)).intact_omega()
+    assert calls.count(0) == 2 and len(c) == len(b) + 1
+    np.testing.assert_array_equal(c, fresh(scenario_from_dict(other)))
+    # intact bridge: its own modes are the intact ones, no second analysis
+    intact = scenario_from_dict({**base, "cracks": []})
+    sim = Simulation(intact)
+    n = calls.count(0)
+    np.testing.assert_array_equal(sim.intact_omega(), sim.modes.omega)
+    assert calls.count(0) == n
+    monkeypatch.setattr(simmod, "_INTACT_OMEGA_MAX", 2)
+    third = {**base, "bridge": {**base["bridge"], "n_modes": base["bridge"]["n_modes"] + 2}}
+    Simulation(scenario_from_dict(third)).intact_omega()
+    assert len(simmod._INTACT_OMEGA) == 2   # the least recently used (n_modes) dropped
+    Simulation(scenario_from_dict(other)).intact_omega()
+    Simulation(scenario_from_dict(base)).intact_omega()
+    assert calls.count(0) == n + 2   # third, then base again
+
+
 def test_contact_forces_sum_to_the_weight_at_rest():
     """Before the truck reaches the deck (t = 0, static equilibrium on the approach) its four
     tyre forces carry its weight (smooth road, so exactly)."""

@@ -22,7 +22,10 @@ Measurands (clean, at the solver rate; w positive up, REP 103):
 """
 from __future__ import annotations
 
+import json
 import math
+import threading
+from collections import OrderedDict
 from dataclasses import dataclass, field
 from pathlib import Path
 from types import SimpleNamespace
@@ -80,6 +83,42 @@ def _dot_rows(a: np.ndarray, v: np.ndarray) -> np.ndarray:
     for i in np.flatnonzero(v):
         out += a[:, i] * v[i]
     return out
+
+
+#: intact-bridge natural frequencies (rad/s) by bridge definition: the ground truth needs them
+#: and they cost a whole modal analysis (~0.15 s for paper-ex3 with 20 exact modes), the same
+#: for every run of a bridge (a sweep over vehicles, seeds, roads, crack variants...)
+_INTACT_OMEGA: OrderedDict[str, np.ndarray] = OrderedDict()
+_INTACT_OMEGA_MAX = 32
+_INTACT_OMEGA_LOCK = threading.Lock()
+
+
+def _intact_key(scn: sc.Scenario) -> str:
+    """What the intact modes depend on: the bridge definition (pieces, supports, mode count,
+    method and its options; damping too, harmlessly) -- everything but the cracks."""
+    return json.dumps(scn.bridge.model_dump(mode="json"), sort_keys=True)
+
+
+def _intact_omega(scn: sc.Scenario) -> np.ndarray:
+    """Natural frequencies (rad/s) of ``scn``'s bridge without its cracks (cached per bridge
+    definition, at most :data:`_INTACT_OMEGA_MAX` bridges, least recently used dropped)."""
+    key = _intact_key(scn)
+    with _INTACT_OMEGA_LOCK:
+        hit = _INTACT_OMEGA.get(key)
+        if hit is not None:
+            _INTACT_OMEGA.move_to_end(key)
+            return hit.copy()
+    br = scn.bridge
+    intact = build.build_beam(scn, intact=True)
+    omega = np.array(intact.modes(br.n_modes, br.modal_method,
+                                  **build.modal_options(scn)).omega, float)
+    omega.flags.writeable = False
+    with _INTACT_OMEGA_LOCK:
+        _INTACT_OMEGA[key] = omega
+        _INTACT_OMEGA.move_to_end(key)
+        while len(_INTACT_OMEGA) > _INTACT_OMEGA_MAX:
+            _INTACT_OMEGA.popitem(last=False)
+    return omega.copy()
 
 
 class _Rows:
@@ -368,11 +407,11 @@ class Simulation:
 
     # -- ground truth ----------------------------------------------------------------
     def intact_omega(self) -> np.ndarray:
+        """Natural frequencies (rad/s) of the bridge without its cracks: the damaged ones when
+        there are no cracks, else computed once per bridge definition in a process."""
         if self._intact_omega is None:
-            br = self.scenario.bridge
-            intact = build.build_beam(self.scenario, intact=True)
-            self._intact_omega = intact.modes(br.n_modes, br.modal_method,
-                                              **build.modal_options(self.scenario)).omega
+            self._intact_omega = (np.array(self.modes.omega, float) if not self.beam.cracks
+                                  else _intact_omega(self.scenario))
         return self._intact_omega
 
     def ground_truth(self) -> dict:
