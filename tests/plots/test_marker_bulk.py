@@ -43,8 +43,48 @@ def test_stream_bulk_bytes_equal_per_message_rosbags(name, chunk):
     # frames at marker_rate over the whole run, step 0 included
     assert n == sim.n_steps // bulk.decimation + 1
     assert len(bulk._bulk._layouts) == 1       # one structure per run
+    assert bulk._fast not in (None, False)      # frames computed in bulk (SceneBatch)
     # the self-check (verify=True) against rosbags passes: no per-message fallback
     assert BulkEncoder(verify=True).layout(marker_specs(ref.builder.current())) is not None
+
+
+def test_bulk_frames_several_vehicles_both_directions_liftoff():
+    """The bulk frame path (SceneBuilder.batch + _batch_floats) on three vehicle kinds (truck,
+    SDOF car driving -x, moving force), lane offsets, wheels lifting off on a class-H road,
+    a set scale and a scale change mid-run: every frame equals rosbags' bytes of the
+    per-frame Scene path."""
+    import yaml
+
+    from vbi_ros.sim import scenario as sc
+    d = yaml.safe_load(sc.preset_text("default"))
+    d["vehicles"][0]["speed"] = 30.0
+    d["vehicles"] += [{"id": "car2", "type": "sdof", "speed": 25.0, "entry_time": 1.0,
+                       "direction": -1, "lane_offset": -1.5, "approach_length": 5.0},
+                      {"id": "f3", "type": "moving_force", "speed": 30.0, "entry_time": 2.0,
+                       "lane_offset": 1.0}]
+    d["road"]["class"] = "H"
+    d["solver"]["duration"] = 4.0
+    d["output"] = {"marker_rate": 50.0}
+    sim = Simulation(sc.scenario_from_dict(d))
+    bulk, ref = MarkerStream(sim, 20.0), MarkerStream(sim, 20.0)
+    lifted = tuple(float(v) for v in np.float32(RGBA["liftoff"]))
+    n = n_lift = 0
+    while not sim.done:
+        if sim.step_count >= 2000 and bulk.scale == 20.0:
+            bulk.set_scale(0)
+            ref.set_scale(0)
+        bulk.prepare()
+        ref.prepare()
+        batch = sim.advance(333)
+        stamps, payloads = bulk.encode(batch)
+        frames = ref.scenes(batch)
+        assert len(payloads) == len(frames) == len(stamps)
+        for (_, scene), st, data in zip(frames, stamps, payloads):
+            assert data == encode_scene(scene, int(st))
+            n_lift += any(s["color"] == lifted for s in marker_specs(scene))
+        n += len(payloads)
+    assert n == sim.n_steps // bulk.decimation + 1 and n_lift > 0
+    assert bulk._fast not in (None, False)
 
 
 def test_frames_with_other_structures_and_liftoff_colours():

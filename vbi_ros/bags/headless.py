@@ -11,6 +11,8 @@ import shutil
 import sys
 import time
 
+import numpy as np
+
 from vbi_ros.bags.markers import MarkerStream
 from vbi_ros.bags.streams import StreamEncoder
 from vbi_ros.bags.writer import BagWriter
@@ -55,7 +57,7 @@ def write_bag(sim, path, *, compression: str = "none", chunk_steps: int = 2000,
             parts = [(conns[s.key], payload, st) for s, st, payload
                      in enc.encode(batch) if s.key in conns]
             if mk is not None:
-                parts += _marker_parts(mk_conn, *mk.encode(batch))
+                parts += _marker_parts(mk_conn, mk.encode_arrays(batch))
             writer.write_merged(parts)
             if show:
                 frac = sim.step_count / max(sim.n_steps, 1)
@@ -74,13 +76,16 @@ def write_bag(sim, path, *, compression: str = "none", chunk_steps: int = 2000,
             shutil.rmtree(path, ignore_errors=True)
 
 
-def _marker_parts(conn, stamps, payloads) -> list:
-    """write_merged items for marker frames (one item per payload size: merged by time)."""
-    by_size: dict[int, list[int]] = {}
-    for i, p in enumerate(payloads):
-        by_size.setdefault(len(p), []).append(i)
-    return [(conn, [payloads[i] for i in idx], stamps[idx]) for idx in
-            (list(v) for v in by_size.values())]
+def _marker_parts(conn, groups) -> list:
+    """write_merged items for marker frames ``[(stamps, (n, size) uint8)]`` in time order:
+    one item per payload size (frames of one size in time order), sizes in order of first
+    appearance."""
+    by_size: dict[int, list] = {}
+    for stamps, arr in groups:
+        by_size.setdefault(arr.shape[1], []).append((stamps, arr))
+    return [(conn, g[0][1], g[0][0]) if len(g) == 1 else
+            (conn, np.vstack([a for _, a in g]), np.concatenate([st for st, _ in g]))
+            for g in by_size.values()]
 
 
 __all__ = ["write_bag"]

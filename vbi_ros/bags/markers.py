@@ -23,6 +23,7 @@ import math
 import numpy as np
 
 from vbi_ros.bags.contract import load_contract
+from vbi_ros.sim.scene import BODY_HEIGHT, WHEEL_RADIUS
 
 MARKER_TYPE = "visualization_msgs/msg/MarkerArray"
 FRAME = "bridge"
@@ -308,12 +309,24 @@ class _Layout:
         """``(N, size)`` uint8: the MarkerArrays of N frames of specs (this structure), every
         header of frame i stamped ``stamps_ns[i]`` (int ns)."""
         n = len(frames)
+        return self.encode_floats(np.array([_floats8(f) for f in frames]).reshape(n, -1),
+                                  np.array([_floats4(f) for f in frames]).reshape(n, -1),
+                                  stamps_ns)
+
+    def encode_floats(self, f8: np.ndarray, f4: np.ndarray, stamps_ns) -> np.ndarray:
+        """``(N, size)`` uint8 from the float fields of N frames in layout order (``f8``
+        (N, n8) float64: :func:`_floats8` of each frame; ``f4`` (N, n4): :func:`_floats4`,
+        rounded to float32 here)."""
+        n = f8.shape[0]
+        if f8.shape != (n, len(self.f8_idx)) or f4.shape != (n, len(self.f4_idx)):
+            raise ValueError(f"marker floats {f8.shape} / {f4.shape} do not fit the layout "
+                             f"({len(self.f8_idx)} / {len(self.f4_idx)} per frame)")
         buf = np.empty((n, self.width), np.uint8)
         buf[:] = self.template
         body = buf[:, 4:]
         v8, v4 = body.view("<f8"), body.view("<f4")
-        v8[:, self.f8_idx] = np.array([_floats8(f) for f in frames]).reshape(n, -1)
-        v4[:, self.f4_idx] = np.array([_floats4(f) for f in frames], np.float32).reshape(n, -1)
+        v8[:, self.f8_idx] = f8
+        v4[:, self.f4_idx] = np.asarray(f4, np.float32)
         sec, nsec = np.divmod(np.asarray(stamps_ns, np.int64).reshape(-1), 1_000_000_000)
         if n and (sec.min() < -2**31 or sec.max() >= 2**31):
             raise ValueError("marker stamps must fit int32 seconds")
@@ -340,6 +353,105 @@ def _floats4(specs) -> np.ndarray:
         if len(s["colors"]):
             parts.append(np.asarray(s["colors"], float).reshape(-1))
     return np.concatenate(parts)
+
+
+def _batch_floats(builder, sb) -> tuple[np.ndarray, np.ndarray]:
+    """(f8 (k, n8), f4 (k, n4)): the :func:`_floats8` / :func:`_floats4` rows of the
+    :func:`marker_specs` of k scenes given as a :class:`~vbi_ros.sim.scene.SceneBatch` of
+    ``builder``, without Scene or spec objects. Every value is computed by the same
+    floating-point operations as :meth:`SceneBuilder.frame` + :func:`marker_specs` (same bits,
+    signed zeros included: tests/plots/test_marker_bulk.py), applied to whole columns."""
+    n = len(sb.t)
+    f8: list[np.ndarray] = []
+    f4: list[np.ndarray] = []
+
+    def col(v):
+        return np.broadcast_to(np.asarray(v, float), (n,))
+
+    def head(position=(0.0, 0.0, 0.0), orientation=IDENTITY, scale=(1.0, 1.0, 1.0)):
+        f8.append(np.column_stack([col(v) for v in (*position, *orientation, *scale)]))
+
+    def points(*xyz):               # per point: (x, y, z) columns of (k,) or scalars
+        f8.append(np.column_stack([col(v) for v in xyz]))
+
+    def color(c):
+        f4.append(np.broadcast_to(np.asarray(_color32(c), float), (n, 4)))
+
+    dx = builder.deck_x
+    zd = sb.deck_z
+    zero = np.zeros_like(dx)
+    deck = np.stack([np.broadcast_to(dx, zd.shape), np.broadcast_to(zero, zd.shape), zd], axis=2)
+    head(scale=(DECK_WIDTH, 0, 0))
+    f8.append(deck.reshape(n, -1))
+    color(RGBA["deck"])
+    bottom = None
+    if builder.deck_h is not None and len(dx):
+        zb = zd - builder.deck_h
+        bottom = np.stack([np.broadcast_to(dx - zero, zd.shape),
+                           np.broadcast_to(zero - zero, zd.shape), zb], axis=2)
+        head(scale=(DECK_WIDTH / 2, 0, 0))
+        f8.append(bottom.reshape(n, -1))
+        color(RGBA["bottom"])
+    ref = np.stack([dx, zero, zero], axis=1).reshape(-1)
+    head(scale=(DECK_WIDTH / 3, 0, 0))
+    f8.append(np.broadcast_to(ref, (n, ref.size)))
+    color(RGBA["reference"])
+    # supports: triangles under the bottom fibre
+    if bottom is not None:
+        depth = zd - bottom[:, :, 2]
+        off = np.array([np.interp(builder.support_x, dx, depth[i]) for i in range(n)],
+                       float).reshape(n, -1)
+    else:
+        off = np.zeros((n, len(builder.support_x)))
+    head()
+    tri = []
+    for j, xs in enumerate(builder.support_x):
+        tx, ty, tz = xs - 0.0, 0.0 - 0.0, sb.support_z[:, j] - off[:, j]
+        tri += [(tx, ty, tz), (tx + -SUPPORT_SIZE, ty + 0.0, tz + -SUPPORT_SIZE),
+                (tx + SUPPORT_SIZE, ty + 0.0, tz + -SUPPORT_SIZE)]
+    if tri:
+        points(*(v for p in tri for v in p))
+    color(RGBA["support"])
+    for k, xk in enumerate(builder.crack_x):
+        h, a = builder.section_height[k], builder.crack_depth[k]
+        h_draw = h if np.isfinite(h) else 1.0
+        a_draw = a if np.isfinite(a) else 0.3 * h_draw
+        bx, by, bz = xk - 0.0, 0.0 - 0.0, sb.crack_z[:, k] - h_draw
+        head(scale=(0.15, 0, 0))
+        points(bx + 0.0, by + -1.5, bz + 0.0, bx + 0.0, by + -1.5, bz + a_draw,
+               bx + 0.0, by + 1.5, bz + 0.0, bx + 0.0, by + 1.5, bz + a_draw,
+               bx, by, bz, bx + 0.0, by + 0.0, bz + a_draw)
+        color(RGBA["crack"])
+        head(position=(bx + 0.0, by + 0.0, bz + -0.6), scale=(0, 0, 0.4))
+        color(RGBA["crack"])
+    if len(builder.sensor_ids):
+        sx, sy = builder.sensor_xy[:, 0], builder.sensor_xy[:, 1]
+        head(scale=(SENSOR_SIZE,) * 3)
+        points(*(v for k in range(len(sx)) for v in (sx[k], sy[k], sb.sensor_z[:, k])))
+        color(RGBA["accelerometer"])
+        cs = np.asarray([RGBA[t] for t in builder.sensor_types], np.float32).astype(float)
+        f4.append(np.broadcast_to(cs.reshape(-1), (n, cs.size)))
+        for k in range(len(sx)):
+            head(position=(sx[k] + 0.0, sy[k] + 0.0, sb.sensor_z[:, k] + 0.6), scale=(0, 0, 0.35))
+            color(RGBA["text"])
+    wheel, lifted = (np.asarray(_color32(RGBA[c]), float) for c in ("wheel", "liftoff"))
+    for g, v in zip(builder.vehicles, sb.vehicles):
+        c, o = v["center"], v["orientation"]
+        size = np.array([g.length, g.width, BODY_HEIGHT])
+        head(position=c.T, orientation=o.T, scale=size)
+        color(RGBA["vehicle"])
+        (ax, ay, az, aw), (bx, by, bz, bw) = o.T, _WHEEL_Q     # _qmul, column by column
+        qw = (aw * bx + ax * bw + ay * bz - az * by, aw * by - ax * bz + ay * bw + az * bx,
+              aw * bz + ax * by - ay * bx + az * bw, aw * bw - ax * bx - ay * by - az * bz)
+        y = g.lane + g.direction * g.dy
+        for j in range(len(g.wheel_names)):
+            head(position=(v["contact_x"][:, j], y[j], v["hub"][:, j]), orientation=qw,
+                 scale=(2 * WHEEL_RADIUS, 2 * WHEEL_RADIUS, 0.4))
+            f4.append(np.where(v["liftoff"][:, j, None], lifted, wheel))
+        head(position=(c[:, 0] + 0.0, c[:, 1] + 0.0, c[:, 2] + (size[2] / 2 + 0.6)),
+             scale=(0, 0, 0.5))
+        color(RGBA["text"])
+    return np.concatenate(f8, axis=1), np.concatenate(f4, axis=1)
 
 
 class BulkEncoder:
@@ -416,6 +528,7 @@ class MarkerStream:
         # build the bulk layout of the step-0 structure now, not in the first paced step
         self._bulk = BulkEncoder()
         self._bulk.layout(marker_specs(self.builder.current()))
+        self._fast: _Layout | None | bool = None   # bulk-frame layout (False: per frame)
 
     def set_scale(self, scale: float | None) -> float:
         """Change the exaggeration from the next frame on (None or 0: auto)."""
@@ -449,11 +562,60 @@ class MarkerStream:
 
     def encode(self, batch) -> tuple[np.ndarray, list[bytes]]:
         """``(stamps_ns (n,), [CDR bytes] * n)`` of the frames in ``batch``."""
-        frames = self.scenes(batch)
-        if not frames:
+        groups = self.encode_arrays(batch)
+        if not groups:
             return np.zeros(0, np.int64), []
-        stamps = self.sim.stamp_ns(np.array([k for k, _ in frames], float) * self.sim.dt)
-        return stamps, self._bulk.encode([marker_specs(sc) for _, sc in frames], stamps)
+        return (np.concatenate([st for st, _ in groups]),
+                [row.tobytes() for _, arr in groups for row in arr])
+
+    def encode_arrays(self, batch) -> list[tuple[np.ndarray, np.ndarray]]:
+        """The frames in ``batch`` as ``[(stamps_ns (n,), (n, size) uint8)]``, consecutive
+        runs of frames in time order (the bytes of :meth:`encode`, without a bytes object per
+        frame). The frames from the solver history are computed in bulk
+        (:meth:`SceneBuilder.batch` + :func:`_batch_floats`), equal bit for bit to
+        :func:`marker_specs` of :meth:`scenes`; the first bulk batch is checked against that
+        per-frame path on its first frame (a mismatch, not expected, switches the stream to
+        the per-frame path)."""
+        out = []
+        dt = self.sim.dt
+        if batch.step0 == 0 and self._initial is not None:
+            scene, self._initial = self._initial, None
+            st = self.sim.stamp_ns(np.array([0.0]) * dt)
+            out.append((st, self._encode_specs([marker_specs(scene)], st)))
+        d = self.decimation
+        first = (batch.step0 // d + 1) * d
+        steps = np.arange(first, batch.step1 + 1, d)
+        h = self.sim.solver_history if batch.step1 > batch.step0 else None
+        if len(steps) and h is not None:
+            rows = steps - batch.step0 - 1
+            st = self.sim.stamp_ns(np.asarray(steps, float) * dt)
+            arr = self._bulk_frames(h, rows, st)
+            if arr is None:
+                specs = [marker_specs(sc) for sc in self.builder.from_history(h, rows)]
+                arr = self._encode_specs(specs, st)
+            out.append((st, arr))
+        return out
+
+    def _encode_specs(self, frames: list[list[dict]], stamps) -> np.ndarray:
+        data = self._bulk.encode(frames, stamps)
+        return np.frombuffer(b"".join(data), np.uint8).reshape(len(data), -1)
+
+    def _bulk_frames(self, history, rows, stamps) -> np.ndarray | None:
+        if self._fast is False:
+            return None
+        f8, f4 = _batch_floats(self.builder, self.builder.batch(history, rows))
+        if self._fast is None:  # once per stream: the per-frame path on the first frame
+            specs = marker_specs(self.builder.from_history(history, rows[:1])[0])
+            lay = self._bulk.layout(specs)
+            ok = (lay is not None and f8.shape[1] == len(lay.f8_idx)
+                  and f4.shape[1] == len(lay.f4_idx)
+                  and f8[0].tobytes() == _floats8(specs).tobytes()
+                  and np.float32(f4[0]).tobytes() == np.float32(_floats4(specs)).tobytes())
+            self._fast = lay if ok else False
+            if not ok:
+                return None
+        # the structure (texts, point counts) is fixed by the builder: one layout per stream
+        return self._fast.encode_floats(f8, f4, stamps)
 
 
 __all__ = ["MarkerStream", "BulkEncoder", "marker_specs", "encode_specs", "encode_scene", "decode",

@@ -209,20 +209,25 @@ class SceneBuilder:
         """True (unscaled) deflection w(x) (m, up +) for modal coordinates ``q``."""
         return np.asarray(q, float) @ self._modes.shape(np.atleast_1d(np.asarray(x, float)))
 
+    def _heights(self, q):
+        """Drawn heights (m, exaggerated) of the deck points, supports, cracks and bridge
+        sensors for modal coordinates ``q`` (n_modes,)."""
+        s = self.scale
+        sens = s * (q @ self._phi_sens) if len(self.sensor_ids) else None
+        return (s * (q @ self._phi_deck), s * (q @ self._phi_sup), s * (q @ self._phi_crack),
+                sens)
+
     def frame(self, t: float, q, vehicle_states) -> Scene:
         """The scene for modal coordinates ``q`` (n_modes,) and per-vehicle states (objects
         with ``y``, ``x``, ``contact_x``, ``contact_force``, ``liftoff``, ``active``,
         ``on_bridge``: one instant, as :class:`~vbi_ros.physics.solver.VehicleState`)."""
         s = self.scale
         q = np.asarray(q, float)
-        zd = s * (q @ self._phi_deck)
+        zd, zs, zc, ze = self._heights(q)
         deck = np.column_stack([self.deck_x, np.zeros_like(self.deck_x), zd])
-        sup = np.column_stack([self.support_x, np.zeros_like(self.support_x),
-                               s * (q @ self._phi_sup)])
-        crk = np.column_stack([self.crack_x, np.zeros_like(self.crack_x),
-                               s * (q @ self._phi_crack)])
-        sens = np.column_stack([self.sensor_xy, s * (q @ self._phi_sens)]) \
-            if len(self.sensor_ids) else np.zeros((0, 3))
+        sup = np.column_stack([self.support_x, np.zeros_like(self.support_x), zs])
+        crk = np.column_stack([self.crack_x, np.zeros_like(self.crack_x), zc])
+        sens = np.column_stack([self.sensor_xy, ze]) if ze is not None else np.zeros((0, 3))
         boxes = [self._vehicle(g, q, st) for g, st in zip(self.vehicles, vehicle_states)]
         bottom = None if self.deck_h is None else deck - np.column_stack(
             [np.zeros_like(zd), np.zeros_like(zd), self.deck_h])
@@ -230,12 +235,13 @@ class SceneBuilder:
                      self.crack_depth.copy(), self.crack_flex.copy(), self.section_height.copy(),
                      self.sensor_ids, self.sensor_types, sens, boxes, bottom)
 
-    def _vehicle(self, g: _VehicleGeometry, q, st) -> VehicleBox:
+    def _pose(self, g: _VehicleGeometry, q, x: float, xc):
+        """A vehicle's drawn wheel hub heights (nw,), body orientation (x y z w) and body
+        centre (3,) for modal coordinates ``q``, reference position ``x`` and wheel contact
+        positions ``xc`` (nw,)."""
         s = self.scale
-        xc = np.asarray(st.contact_x, float)
         # wheels ride the (exaggerated) deflected deck; 0 off the deck (modes vanish outside)
         hub = WHEEL_RADIUS + s * (q @ self._modes.shape(xc))
-        wheels = np.column_stack([xc, g.lane + g.direction * g.dy, hub])
         # body: least-squares plane z = a + b*u + c*v through the hubs (u ahead of the body
         # middle, v left, in the vehicle's own frame); pitch nose-down +, roll left-up +
         u, v = g.dx - g.dx_mid, g.dy
@@ -245,8 +251,14 @@ class SceneBuilder:
         b = coef[1] if np.ptp(u) > 0 else 0.0
         c = coef[-1] if np.ptp(v) > 0 else 0.0
         orient = quaternion_rpy(math.atan(c), math.atan(-b), g.yaw)
-        base = np.array([float(st.x) + g.direction * g.dx_mid, g.lane, a])
+        base = np.array([float(x) + g.direction * g.dx_mid, g.lane, a])
         center = base + np.array([0.0, 0.0, g.z_body - WHEEL_RADIUS])  # above the mid-axle
+        return hub, orient, center
+
+    def _vehicle(self, g: _VehicleGeometry, q, st) -> VehicleBox:
+        xc = np.asarray(st.contact_x, float)
+        hub, orient, center = self._pose(g, q, st.x, xc)
+        wheels = np.column_stack([xc, g.lane + g.direction * g.dy, hub])
         return VehicleBox(g.id, center, np.array([g.length, g.width, BODY_HEIGHT]), orient,
                           g.wheel_names, wheels, WHEEL_RADIUS,
                           np.asarray(st.contact_force, float).copy(),
@@ -267,6 +279,53 @@ class SceneBuilder:
             out.append(self.frame(float(history.t[k]), history.q[k], states))
         return out
 
+    def batch(self, history, rows) -> SceneBatch:
+        """The varying numbers of the scenes at ``rows`` of a solver History, stacked (for
+        bulk encoders: no Scene objects)."""
+        return _batch(self, history, rows)
+
+
+@dataclass
+class SceneBatch:
+    """The varying numbers of several scenes of one :class:`SceneBuilder`, stacked (k
+    frames): equal bit for bit to what :meth:`SceneBuilder.from_history` puts in its Scenes
+    (the rest is the builder's constant geometry). Heights are drawn (exaggerated), m."""
+
+    t: np.ndarray                       # (k,) s
+    deck_z: np.ndarray                  # (k, n) deck line surface heights
+    support_z: np.ndarray               # (k, ns)
+    crack_z: np.ndarray                 # (k, nc)
+    sensor_z: np.ndarray                # (k, nsens)
+    #: per vehicle: dict of ``contact_x`` (k, nw), ``hub`` (k, nw), ``orientation`` (k, 4),
+    #: ``center`` (k, 3), ``liftoff`` (k, nw) bool
+    vehicles: list = field(default_factory=list)
+
+
+def _batch(builder: SceneBuilder, history, rows) -> SceneBatch:
+    rows = [int(k) for k in rows]
+    n = len(rows)
+    qs = [history.q[k] for k in rows]
+    hs = [builder._heights(q) for q in qs]
+
+    def stack(i, width):
+        return np.array([h[i] for h in hs], float).reshape(n, width)
+
+    vehicles = []
+    for g, vh in zip(builder.vehicles, history.vehicles):
+        nw = len(g.wheel_names)
+        hub, orient, center = np.empty((n, nw)), np.empty((n, 4)), np.empty((n, 3))
+        for i, (k, q) in enumerate(zip(rows, qs)):
+            hub[i], orient[i], center[i] = builder._pose(g, q, vh.x[k],
+                                                        np.asarray(vh.contact_x[k], float))
+        vehicles.append({"contact_x": np.asarray(vh.contact_x[rows], float).reshape(n, nw),
+                         "hub": hub, "orientation": orient, "center": center,
+                         "liftoff": np.asarray(vh.liftoff[rows], bool).reshape(n, nw)})
+    return SceneBatch(np.asarray(history.t[rows], float).reshape(n),
+                      stack(0, len(builder.deck_x)), stack(1, len(builder.support_x)),
+                      stack(2, len(builder.crack_x)),
+                      stack(3, len(builder.sensor_ids)) if builder.sensor_ids
+                      else np.zeros((n, 0)), vehicles)
+
 
 class _Row:
     """One row of a VehicleHistory, with VehicleState's attribute names."""
@@ -277,5 +336,5 @@ class _Row:
         self.liftoff, self.active, self.on_bridge = vh.liftoff[k], vh.active[k], vh.on_bridge[k]
 
 
-__all__ = ["Scene", "SceneBuilder", "VehicleBox", "auto_scale", "static_reference_deflection",
+__all__ = ["Scene", "SceneBatch", "SceneBuilder", "VehicleBox", "auto_scale", "static_reference_deflection",
            "quaternion_rpy", "rotate"]
