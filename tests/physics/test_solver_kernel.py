@@ -128,7 +128,7 @@ def test_piecewise_evaluator_matches_shape():
     modes = beam.modes(6)
     x = np.linspace(0.0, 30.0, 3001).reshape(-1, 1)
     out = np.zeros((x.shape[0], 3, 1, 6))
-    _kernel.piecewise_shapes(modes._breaks, *modes._coefs, x, out, np.ones(x.shape, bool))
+    _kernel.piecewise_shapes(modes._breaks, *modes._coefs, x, out, np.ones(x.shape, bool), 3)
     for d in range(3):
         ref = modes.shape(x[:, 0], d).T
         assert np.abs(out[:, d, 0] - ref).max() <= 1e-13 * np.abs(ref).max()

@@ -6,11 +6,17 @@ structure of the effective matrix instead of a dense LU of the whole system:
 * vehicles couple only through the deck, so each active vehicle's block
   ``A_v = M_v + cc C_v + ck K_v + sum_j s_j L_j L_j^T`` (constant while it is active) is
   inverted once; its DOFs are eliminated per step (cost linear in the vehicles);
+* wheels of one vehicle at the same longitudinal offset (the left and right wheels of an
+  axle) are one *contact point* for the deck: they share the mode values, so the modal work
+  scales with the points (2 for a two-axle truck, not 4 wheels);
 * the modal block is ``D + Phi X^T``: the constant diagonal ``D = 1 + cc 2 zeta omega +
-  ck omega^2`` plus one rank-1 term per wheel on the deck (``Phi`` = mode values at the m
-  wheels, ``X`` rows combine value/slope/curvature and the eliminated vehicles). With
-  ``m <= n_modes`` it is solved by the Woodbury identity (an m x m system), otherwise the
-  n x n matrix is formed (``O(n^2 m)``: still linear in the vehicles) and factorised.
+  ck omega^2`` plus one rank-1 term per point on the deck (``Phi`` = mode values at the m
+  points, ``X`` rows combine value/slope/curvature and the eliminated vehicles). With
+  ``m <= n_modes`` it is solved by the Woodbury identity written in point quantities
+  (``phi_a . D^-1 phi_b`` etc.: an m x m system), otherwise the n x n matrix is formed
+  (``O(n^2 m)``: still linear in the vehicles) and factorised;
+* mode curvatures are evaluated and used only when some wheel has a rigid (moving) mass:
+  otherwise they enter with zero coefficients.
 
 Units and sign conventions are those of :mod:`vbi_ros.physics.solver` (SI, z up, contact
 force compression +). ``AVAILABLE`` is False when numba is missing; the solver then uses the
@@ -38,9 +44,67 @@ def _njit(f):
 
 
 @_njit
-def _lu_solve(A, b, m):
-    """Solve ``A[:m, :m] x = b[:m]`` in place (Gaussian elimination, partial pivoting);
-    returns False if singular. A and b are overwritten (b holds x)."""
+def piecewise_shapes(breaks, c0, c1, c2, x, out, wsel, nd):
+    """Mode values (and slopes, curvatures for ``nd`` = 2, 3) of a piecewise polynomial basis
+    (coefficients ``c_d`` (n_int, deg+1-d, n_modes) in the local coordinate from each break)
+    at points ``x`` (B, np) m; writes ``out[b, d, j, :]`` for d < nd where ``wsel[b, j]`` (on
+    the deck), leaves the others untouched. Points usually move a little per row, so the
+    interval search starts from the previous row's."""
+    nint = breaks.shape[0] - 1
+    nm = c0.shape[2]
+    deg = c0.shape[1] - 1
+    B, npt = x.shape
+    for j in range(npt):
+        lo = 0
+        for b in range(B):
+            if not wsel[b, j]:
+                continue
+            xv = x[b, j]
+            # i with breaks[i] <= x < breaks[i+1] (last piece closed): a short walk from the
+            # last interval, else binary search
+            if lo < nint - 1 and breaks[lo + 1] <= xv:
+                if lo + 2 > nint - 1 or breaks[lo + 2] > xv:
+                    lo = lo + 1
+                else:
+                    lo = -1
+            elif breaks[lo] > xv:
+                if lo >= 1 and breaks[lo - 1] <= xv:
+                    lo = lo - 1
+                else:
+                    lo = -1
+            if lo < 0:
+                lo, hi = 0, nint - 1
+                while lo < hi:
+                    mid = (lo + hi + 1) // 2
+                    if breaks[mid] <= xv:
+                        lo = mid
+                    else:
+                        hi = mid - 1
+            t = xv - breaks[lo]
+            # Horner with the modes innermost (contiguous: vectorises)
+            for m in range(nm):
+                out[b, 0, j, m] = c0[lo, deg, m]
+            for k in range(deg - 1, -1, -1):
+                for m in range(nm):
+                    out[b, 0, j, m] = out[b, 0, j, m] * t + c0[lo, k, m]
+            if nd > 1:
+                for m in range(nm):
+                    out[b, 1, j, m] = c1[lo, deg - 1, m]
+                for k in range(deg - 2, -1, -1):
+                    for m in range(nm):
+                        out[b, 1, j, m] = out[b, 1, j, m] * t + c1[lo, k, m]
+            if nd > 2:
+                for m in range(nm):
+                    out[b, 2, j, m] = c2[lo, deg - 2, m]
+                for k in range(deg - 3, -1, -1):
+                    for m in range(nm):
+                        out[b, 2, j, m] = out[b, 2, j, m] * t + c2[lo, k, m]
+
+
+@_njit
+def _lu_factor(A, piv, m):
+    """LU factorisation of ``A[:m, :m]`` in place (partial pivoting, row swaps in ``piv``);
+    returns False if singular."""
     for c in range(m):
         p = c
         big = abs(A[c, c])
@@ -48,6 +112,7 @@ def _lu_solve(A, b, m):
             if abs(A[r, c]) > big:
                 big = abs(A[r, c])
                 p = r
+        piv[c] = p
         if big == 0.0:
             return False
         if p != c:
@@ -55,148 +120,225 @@ def _lu_solve(A, b, m):
                 tmp = A[c, k]
                 A[c, k] = A[p, k]
                 A[p, k] = tmp
+        inv = 1.0 / A[c, c]
+        for r in range(c + 1, m):
+            A[r, c] *= inv
+            f = A[r, c]
+            if f != 0.0:
+                for k in range(c + 1, m):
+                    A[r, k] -= f * A[c, k]
+    return True
+
+
+@_njit
+def _lu_subst(A, piv, b, m):
+    """Solve with the factors of :func:`_lu_factor`: ``b[:m]`` is overwritten by x."""
+    for c in range(m):
+        p = piv[c]
+        if p != c:
             tmp = b[c]
             b[c] = b[p]
             b[p] = tmp
-        inv = 1.0 / A[c, c]
+    for c in range(m):
         for r in range(c + 1, m):
-            f = A[r, c] * inv
-            if f != 0.0:
-                A[r, c] = 0.0
-                for k in range(c + 1, m):
-                    A[r, k] -= f * A[c, k]
-                b[r] -= f * b[c]
+            b[r] -= A[r, c] * b[c]
     for c in range(m - 1, -1, -1):
         s = b[c]
         for k in range(c + 1, m):
             s -= A[c, k] * b[k]
         b[c] = s / A[c, c]
-    return True
 
 
 @_njit
-def piecewise_shapes(breaks, c0, c1, c2, x, out, wsel):
-    """Mode values/slopes/curvatures of a piecewise polynomial basis (coefficients
-    ``c_d`` (n_int, deg+1-d, n_modes) in the local coordinate from each break) at points
-    ``x`` (B, nw) m; writes ``out[b, d, j, :]`` for the points where ``wsel[b, j]`` (on the
-    deck), leaves the others untouched."""
-    nint = breaks.shape[0] - 1
-    nm = c0.shape[2]
-    deg = c0.shape[1] - 1
-    B, nw = x.shape
-    for b in range(B):
-        for j in range(nw):
-            if not wsel[b, j]:
-                continue
-            xv = x[b, j]
-            # binary search: i with breaks[i] <= x < breaks[i+1] (last piece closed)
-            lo, hi = 0, nint - 1
-            while lo < hi:
-                mid = (lo + hi + 1) // 2
-                if breaks[mid] <= xv:
-                    lo = mid
-                else:
-                    hi = mid - 1
-            t = xv - breaks[lo]
-            # Horner with the modes innermost (contiguous: vectorises)
-            for m in range(nm):
-                out[b, 0, j, m] = c0[lo, deg, m]
-                out[b, 1, j, m] = c1[lo, deg - 1, m]
-                out[b, 2, j, m] = c2[lo, deg - 2, m]
-            for k in range(deg - 1, -1, -1):
-                for m in range(nm):
-                    out[b, 0, j, m] = out[b, 0, j, m] * t + c0[lo, k, m]
-                if k <= deg - 2:
-                    for m in range(nm):
-                        out[b, 1, j, m] = out[b, 1, j, m] * t + c1[lo, k, m]
-                if k <= deg - 3:
-                    for m in range(nm):
-                        out[b, 2, j, m] = out[b, 2, j, m] * t + c2[lo, k, m]
-
-
-@_njit
-def run_steps(k0, k1, i0, P, R, ondeck, wact, vact,
+def run_steps(k0, k1, i0, P, R, onp, wact, vact, curv,
               dt, h1, h2, cc, ck, c_b, k_b, Dinv,
-              wveh, wv, wk, wc, wm, wf0, Lw, off, wsl, blk, Cb, Kb, Ainv, H, gv,
+              wveh, wpt, pveh, wv, wk, wc, wm, wf0, Lw, off, wsl, blk,
+              ag, AiC, AiK, AiL, lg, LC, LK, H,
               q, qd, qdd, y, yd, ydd, F,
               Q, QD, QDD, Y, YD, YDD, FF):
     """Newmark steps for chunk rows ``k0 .. k1-1`` with a fixed set of active vehicles.
 
-    P (B, 3, nw, n): mode value/slope/curvature at every wheel; R (3, B, nw) road elevation
-    m, slope, curvature 1/m; ondeck (B, nw); wact (nw,) / vact (nveh,) activity (1/0).
-    Wheel tables: vehicle, signed speed m/s, k N/m (0 = none), c N s/m, rigid mass kg,
-    static force N, Lw (nw, maxdof) hub rows in the vehicle's own DOFs. off/wsl: DOF and
-    wheel offsets per vehicle; blk: offsets of the per-vehicle blocks in Cb, Kb, Ainv (flat,
-    row-major); H (nw, nw) = L_j^T A_v^-1 L_k for wheels j, k of the same vehicle. State (q, qd, qdd, y, yd, ydd, F) is updated in place; rows i0.. of the
-    history arrays are written. Returns -1 on success, else the chunk row that was singular.
+    The deck sees the wheels through *contact points*: wheels of one vehicle at the same
+    longitudinal offset (the left and right wheels of an axle) share mode values, so the
+    modal work and the rank of the update scale with the points, not the wheels.
+    P (B, nd, np, n): mode value, slope (and curvature when ``curv``: some wheel has a rigid
+    mass) at every point; onp (B, np) point on the deck; R (3, B, nw) road elevation m,
+    slope, curvature 1/m per wheel; wact (nw,) / vact (nveh,) activity (1/0).
+    Wheel tables: vehicle, point, signed speed m/s, k N/m (0 = none), c N s/m, rigid mass
+    kg, static force N, Lw (nw, maxdof) hub rows in the vehicle's own DOFs; pveh: vehicle of
+    each point; off/wsl: DOF and wheel offsets per vehicle; blk: offsets of the per-vehicle
+    blocks (flat, row-major). With A_v the vehicle's effective block: ag = A^-1 g, AiC =
+    A^-1 C, AiK = A^-1 K (blocks), AiL (nw, maxdof) = A^-1 L_j, lg = L_j.ag, LC / LK (nw,
+    maxdof) = L_j^T AiC / AiK, H (nw, nw) = L_j^T A^-1 L_k (same vehicle).
+
+    Each step first does the work that depends only on the geometry (mode values at the
+    points: the Woodbury matrix and its LU factors) and on the predicted state, so the chain
+    of dependent operations from the predictor to the new accelerations stays short.
+    State (q, qd, qdd, y, yd, ydd, F) is updated in place; rows i0.. of the history arrays
+    are written. Returns -1 on success, else the chunk row that was singular.
     """
     n = q.shape[0]
     N = y.shape[0]
     nw = wv.shape[0]
+    npt = pveh.shape[0]
     nveh = off.shape[0] - 1
     dq = np.empty(n)
     vq = np.empty(n)
+    yb = np.empty(n)
     rq = np.empty(n)
-    y0 = np.empty(n)
     aq = np.empty(n)
     dy = np.empty(N)
     vy = np.empty(N)
-    ry = np.empty(N)
-    ay0 = np.empty(N)
     ay = np.empty(N)
-    rv = np.empty(N)
-    S = np.empty(nw)
     Ft = np.empty(nw)
+    S = np.empty(nw)
+    wl = np.empty(nw)
     sw = np.empty(nw)
     tw = np.empty(nw)
-    ca = np.empty(nw)
-    cb = np.empty(nw)
-    ce = np.empty(nw)
-    wlay0 = np.empty(nw)
-    g = np.empty(nw)
-    idx = np.empty(nw, np.int64)
-    X = np.empty((nw, n))
-    U = np.empty((nw, n))
-    M = np.empty((max(nw, n), max(nw, n)))
-    c = np.empty(max(nw, n))
-    # per-wheel coefficients (activity is fixed over the call)
+    gw = np.empty(nw)
+    g0 = np.zeros(npt)      # point: phi.dq, phi'.dq, phi''.dq, phi.vq, phi'.vq
+    g1 = np.zeros(npt)
+    g2 = np.zeros(npt)
+    v0 = np.zeros(npt)
+    v1 = np.zeros(npt)
+    s0 = np.zeros(npt)      # point: phi.aq, phi'.aq, phi''.aq
+    s1 = np.zeros(npt)
+    s2 = np.zeros(npt)
+    fp = np.empty(npt)
+    pact = np.empty(npt)
+    idx = np.empty(npt, np.int64)
+    mm = max(npt, n)
+    U = np.empty((npt, n))
+    X = np.empty((npt, n))
+    e0 = np.empty(npt)
+    e1 = np.empty(npt)
+    e2 = np.empty(npt)
+    K0 = np.empty((npt, npt))
+    K1 = np.empty((npt, npt))
+    K2 = np.empty((npt, npt))
+    M = np.empty((mm, mm))
+    piv = np.empty(mm, np.int64)
+    c = np.empty(mm)
+    # per-wheel coefficients (activity is fixed over the call), summed per point:
+    # the rank-1 term of point p is phi_p x_p^T with
+    # x_p = sum_q C0[p, q] phi_q + C1[p, q] phi'_q + C2[p] phi''_p
+    C0 = np.zeros((npt, npt))
+    C1 = np.zeros((npt, npt))
+    C2 = np.zeros(npt)
+    for p in range(npt):
+        pact[p] = vact[pveh[p]]
     for j in range(nw):
         a = wact[j]
         kw, cw, mw, v = wk[j] * a, wc[j] * a, wm[j] * a, wv[j]
         sw[j] = cc * cw + ck * kw
         tw[j] = ck * cw * v
-        ca[j] = mw + cc * cw + ck * kw
-        cb[j] = cc * 2.0 * mw * v + ck * cw * v
-        ce[j] = ck * mw * v * v
+        p = wpt[j]
+        C0[p, p] += mw + cc * cw + ck * kw
+        C1[p, p] += cc * 2.0 * mw * v + ck * cw * v
+        C2[p] += ck * mw * v * v
+    for j in range(nw):
+        if sw[j] == 0.0:
+            continue
+        for jj in range(nw):
+            h = H[j, jj]
+            if h != 0.0 and wveh[jj] == wveh[j]:
+                C0[wpt[j], wpt[jj]] -= sw[j] * h * sw[jj]
+                C1[wpt[j], wpt[jj]] -= sw[j] * h * tw[jj]
     for k in range(k0, k1):
+        # ---- geometry only: points on the deck, Woodbury matrix and its factors ----
+        m = 0
+        for p in range(npt):
+            if onp[k, p] and pact[p] != 0.0:
+                idx[m] = p
+                m += 1
+        wood = 0 < m <= n
+        if wood:
+            for a in range(m):
+                p = idx[a]
+                for i in range(n):
+                    U[a, i] = Dinv[i] * P[k, 0, p, i]
+            for a in range(m):
+                p = idx[a]
+                for b in range(m):
+                    t0 = t1 = t2 = 0.0
+                    for i in range(n):
+                        t0 += P[k, 0, p, i] * U[b, i]
+                        t1 += P[k, 1, p, i] * U[b, i]
+                    if curv:
+                        for i in range(n):
+                            t2 += P[k, 2, p, i] * U[b, i]
+                    K0[a, b], K1[a, b], K2[a, b] = t0, t1, t2
+            for a in range(m):
+                pa = idx[a]
+                for b in range(m):
+                    s = C2[pa] * K2[a, b] if curv else 0.0
+                    for bb in range(m):
+                        s += C0[pa, idx[bb]] * K0[bb, b] + C1[pa, idx[bb]] * K1[bb, b]
+                    M[a, b] = s + (1.0 if a == b else 0.0)
+            if not _lu_factor(M, piv, m):
+                return k
+        # ---- predictor and the parts that need only the predicted state ----
         for i in range(n):
             dq[i] = q[i] + dt * qd[i] + h1 * qdd[i]
             vq[i] = qd[i] + h2 * qdd[i]
             rq[i] = -(c_b[i] * vq[i] + k_b[i] * dq[i])
+            yb[i] = Dinv[i] * rq[i]
         for i in range(N):
             dy[i] = y[i] + dt * yd[i] + h1 * ydd[i]
             vy[i] = yd[i] + h2 * ydd[i]
-        # wheel kinematics, tyre forces, modal load
-        m = 0
+        for iv in range(nveh):
+            o, nd, b0 = off[iv], off[iv + 1] - off[iv], blk[iv]
+            for d in range(nd):
+                s = ag[o + d]
+                if vact[iv] == 0.0:
+                    ay[o + d] = 0.0
+                    continue
+                for e in range(nd):
+                    s -= AiC[b0 + d * nd + e] * vy[o + e] + AiK[b0 + d * nd + e] * dy[o + e]
+                ay[o + d] = s
+        for j in range(nw):
+            iv = wveh[j]
+            o = off[iv]
+            s = lg[j]
+            for d in range(off[iv + 1] - o):
+                s -= LC[j, d] * vy[o + d] + LK[j, d] * dy[o + d]
+            wl[j] = s
+        for a in range(m):
+            p = idx[a]
+            t0 = t1 = t2 = u0 = u1 = 0.0
+            for i in range(n):
+                t0 += P[k, 0, p, i] * dq[i]
+                t1 += P[k, 1, p, i] * dq[i]
+                u0 += P[k, 0, p, i] * vq[i]
+            g0[p], g1[p], v0[p] = t0, t1, u0
+            if curv:
+                for i in range(n):
+                    t2 += P[k, 2, p, i] * dq[i]
+                    u1 += P[k, 1, p, i] * vq[i]
+                g2[p], v1[p] = t2, u1
+            if wood:
+                t0 = t1 = t2 = 0.0
+                for i in range(n):
+                    t0 += P[k, 0, p, i] * yb[i]
+                    t1 += P[k, 1, p, i] * yb[i]
+                if curv:
+                    for i in range(n):
+                        t2 += P[k, 2, p, i] * yb[i]
+                e0[a], e1[a], e2[a] = t0, t1, t2
+        # ---- tyre forces and the point loads ----
         for j in range(nw):
             if wact[j] == 0.0:
                 S[j] = 0.0
                 Ft[j] = 0.0
                 continue
             v = wv[j]
-            G0 = G1 = G2 = V0 = V1 = 0.0
-            if ondeck[k, j]:
-                for i in range(n):
-                    G0 += P[k, 0, j, i] * dq[i]
-                    G1 += P[k, 1, j, i] * dq[i]
-                    G2 += P[k, 2, j, i] * dq[i]
-                    V0 += P[k, 0, j, i] * vq[i]
-                    V1 += P[k, 1, j, i] * vq[i]
-                idx[m] = j
-                m += 1
-            u = G0 + R[0, k, j]
-            ud = V0 + v * (G1 + R[1, k, j])
-            uacc = 2.0 * v * V1 + v * v * (G2 + R[2, k, j])
+            p = wpt[j]
+            if onp[k, p]:
+                u = g0[p] + R[0, k, j]
+                ud = v0[p] + v * (g1[p] + R[1, k, j])
+            else:
+                u = R[0, k, j]
+                ud = v * R[1, k, j]
             iv = wveh[j]
             o = off[iv]
             Ld = 0.0
@@ -205,144 +347,131 @@ def run_steps(k0, k1, i0, P, R, ondeck, wact, vact,
                 Ld += Lw[j, d] * dy[o + d]
                 Lv += Lw[j, d] * vy[o + d]
             S[j] = wk[j] * (u - Ld) + wc[j] * (ud - Lv)
-            Ft[j] = wf0[j] + wm[j] * uacc + S[j]
-            if ondeck[k, j]:
-                f = Ft[j]
-                for i in range(n):
-                    rq[i] -= P[k, 0, j, i] * f
-        # vehicles: residual and the solution with the deck accelerations held at zero
-        for iv in range(nveh):
-            o, nd, b0 = off[iv], off[iv + 1] - off[iv], blk[iv]
-            if vact[iv] == 0.0:
-                for d in range(nd):
-                    ay0[o + d] = 0.0
+            Ft[j] = wf0[j] + S[j]
+            if curv:
+                if onp[k, p]:
+                    Ft[j] += wm[j] * (2.0 * v * v1[p] + v * v * (g2[p] + R[2, k, j]))
+                else:
+                    Ft[j] += wm[j] * v * v * R[2, k, j]
+        # the load of point p on the deck: its tyre forces less the part carried by the
+        # eliminated vehicle DOFs at zero deck acceleration (L_j . A^-1 (residual))
+        for p in range(npt):
+            fp[p] = 0.0
+        for j in range(nw):
+            if wact[j] == 0.0:
                 continue
-            for d in range(nd):
-                s = gv[o + d]
-                for e in range(nd):
-                    s -= Cb[b0 + d * nd + e] * vy[o + e] + Kb[b0 + d * nd + e] * dy[o + e]
-                ry[o + d] = s
-            for j in range(wsl[iv], wsl[iv + 1]):
-                for d in range(nd):
-                    ry[o + d] += Lw[j, d] * S[j]
-            for d in range(nd):
-                s = 0.0
-                for e in range(nd):
-                    s += Ainv[b0 + d * nd + e] * ry[o + e]
-                ay0[o + d] = s
-        # rank-m update rows x_j and the modal right-hand side
-        for a in range(m):
-            j = idx[a]
-            iv = wveh[j]
-            o, nd = off[iv], off[iv + 1] - off[iv]
-            w = 0.0
-            for d in range(nd):
-                w += Lw[j, d] * ay0[o + d]
-            wlay0[j] = w
-            f = sw[j] * w
-            for i in range(n):
-                rq[i] += P[k, 0, j, i] * f
-                X[a, i] = ca[j] * P[k, 0, j, i] + cb[j] * P[k, 1, j, i] + ce[j] * P[k, 2, j, i]
-            if nd and sw[j] != 0.0:
-                for bb in range(m):
-                    jj = idx[bb]
-                    if wveh[jj] != iv:
-                        continue
-                    h = H[j, jj]
-                    if h != 0.0:
-                        f1 = sw[j] * h * sw[jj]
-                        f2 = sw[j] * h * tw[jj]
-                        for i in range(n):
-                            X[a, i] -= f1 * P[k, 0, jj, i] + f2 * P[k, 1, jj, i]
-        # modal solve of (D + Phi X^T) aq = rq
+            s = wl[j]
+            for jj in range(wsl[wveh[j]], wsl[wveh[j] + 1]):
+                s += H[j, jj] * S[jj]
+            fp[wpt[j]] += Ft[j] - sw[j] * s
+        # ---- modal accelerations: (D + sum_p phi_p x_p^T) aq = rq - sum_p phi_p fp ----
         if m == 0:
             for i in range(n):
-                aq[i] = Dinv[i] * rq[i]
-        elif m <= n:
-            for i in range(n):
-                y0[i] = Dinv[i] * rq[i]
+                aq[i] = yb[i]
+        elif wood:
+            # with y0 = D^-1 (rq - sum phi fp): e = phi . y0, then Woodbury
             for a in range(m):
-                j = idx[a]
-                for i in range(n):
-                    U[a, i] = Dinv[i] * P[k, 0, j, i]
+                t0, t1, t2 = e0[a], e1[a], e2[a]
+                for b in range(m):
+                    f = fp[idx[b]]
+                    t0 -= K0[a, b] * f
+                    t1 -= K1[a, b] * f
+                    t2 -= K2[a, b] * f
+                e0[a], e1[a], e2[a] = t0, t1, t2
             for a in range(m):
-                s = 0.0
-                for i in range(n):
-                    s += X[a, i] * y0[i]
-                c[a] = s
+                pa = idx[a]
+                s = C2[pa] * e2[a] if curv else 0.0
                 for bb in range(m):
-                    s = 0.0
-                    for i in range(n):
-                        s += X[a, i] * U[bb, i]
-                    M[a, bb] = s + (1.0 if a == bb else 0.0)
-            if not _lu_solve(M, c, m):
-                return k
+                    s += C0[pa, idx[bb]] * e0[bb] + C1[pa, idx[bb]] * e1[bb]
+                c[a] = s
+            _lu_subst(M, piv, c, m)
             for i in range(n):
-                s = y0[i]
+                s = yb[i]
                 for a in range(m):
-                    s -= U[a, i] * c[a]
+                    s -= U[a, i] * (fp[idx[a]] + c[a])
                 aq[i] = s
+            for a in range(m):
+                p = idx[a]
+                t0, t1, t2 = e0[a], e1[a], e2[a]
+                for b in range(m):
+                    t0 -= K0[a, b] * c[b]
+                    t1 -= K1[a, b] * c[b]
+                    t2 -= K2[a, b] * c[b]
+                s0[p], s1[p], s2[p] = t0, t1, t2
         else:
+            # more points than modes: form the n x n matrix D + Phi X^T
+            for i in range(n):
+                s = rq[i]
+                for a in range(m):
+                    s -= P[k, 0, idx[a], i] * fp[idx[a]]
+                c[i] = s
+            for a in range(m):
+                pa = idx[a]
+                for i in range(n):
+                    s = C2[pa] * P[k, 2, pa, i] if curv else 0.0
+                    for bb in range(m):
+                        pb = idx[bb]
+                        s += C0[pa, pb] * P[k, 0, pb, i] + C1[pa, pb] * P[k, 1, pb, i]
+                    X[a, i] = s
             for i in range(n):
                 for r in range(n):
                     M[i, r] = 0.0
                 M[i, i] = 1.0 / Dinv[i]
-                c[i] = rq[i]
             for a in range(m):
-                j = idx[a]
+                p = idx[a]
                 for i in range(n):
-                    p = P[k, 0, j, i]
-                    if p != 0.0:
+                    f = P[k, 0, p, i]
+                    if f != 0.0:
                         for r in range(n):
-                            M[i, r] += p * X[a, r]
-            if not _lu_solve(M, c, n):
+                            M[i, r] += f * X[a, r]
+            if not _lu_factor(M, piv, n):
                 return k
+            _lu_subst(M, piv, c, n)
             for i in range(n):
                 aq[i] = c[i]
-        # vehicle accelerations: ay = ay0 + A_v^-1 sum_j L_j (s_j phi_j + t_j phi'_j) . aq
+            for a in range(m):
+                p = idx[a]
+                t0 = t1 = t2 = 0.0
+                for i in range(n):
+                    t0 += P[k, 0, p, i] * aq[i]
+                    t1 += P[k, 1, p, i] * aq[i]
+                if curv:
+                    for i in range(n):
+                        t2 += P[k, 2, p, i] * aq[i]
+                s0[p], s1[p], s2[p] = t0, t1, t2
+        # ---- vehicle accelerations: ay = A^-1 (residual + sum_j L_j (S_j + g_j)) ----
         for j in range(nw):
-            g[j] = 0.0
-        for a in range(m):
-            j = idx[a]
-            s0 = 0.0
-            s1 = 0.0
-            for i in range(n):
-                s0 += P[k, 0, j, i] * aq[i]
-                s1 += P[k, 1, j, i] * aq[i]
-            g[j] = sw[j] * s0 + tw[j] * s1
+            p = wpt[j]
+            gw[j] = S[j]
+            if onp[k, p] and wact[j] != 0.0:
+                gw[j] += sw[j] * s0[p] + tw[j] * s1[p]
         for iv in range(nveh):
-            o, nd, b0 = off[iv], off[iv + 1] - off[iv], blk[iv]
-            for d in range(nd):
-                rv[o + d] = 0.0
+            if vact[iv] == 0.0:
+                continue
+            o, nd = off[iv], off[iv + 1] - off[iv]
             for j in range(wsl[iv], wsl[iv + 1]):
+                f = gw[j]
                 for d in range(nd):
-                    rv[o + d] += Lw[j, d] * g[j]
-            for d in range(nd):
-                s = ay0[o + d]
-                if vact[iv] != 0.0:
-                    for e in range(nd):
-                        s += Ainv[b0 + d * nd + e] * rv[o + e]
-                ay[o + d] = s
-        # contact forces at the new state (linear in the accelerations)
+                    ay[o + d] += AiL[j, d] * f
+        # ---- contact forces at the new state (linear in the accelerations) ----
         for j in range(nw):
             if wact[j] == 0.0:
                 F[j] = 0.0
                 continue
-            G0 = G1 = G2 = 0.0
-            if ondeck[k, j]:
-                for i in range(n):
-                    G0 += P[k, 0, j, i] * aq[i]
-                    G1 += P[k, 1, j, i] * aq[i]
-                    G2 += P[k, 2, j, i] * aq[i]
+            p = wpt[j]
+            if onp[k, p]:
+                a0, a1, a2 = s0[p], s1[p], s2[p]
+            else:
+                a0 = a1 = a2 = 0.0
             iv = wveh[j]
             o = off[iv]
             La = 0.0
             for d in range(off[iv + 1] - o):
                 La += Lw[j, d] * ay[o + d]
             v = wv[j]
-            F[j] = Ft[j] + (wm[j] * (G0 + cc * 2.0 * v * G1 + ck * v * v * G2)
-                            + wk[j] * ck * (G0 - La) + wc[j] * (cc * (G0 - La) + ck * v * G1))
-        # Newmark update and history
+            F[j] = Ft[j] + (wm[j] * (a0 + cc * 2.0 * v * a1 + ck * v * v * a2)
+                            + wk[j] * ck * (a0 - La) + wc[j] * (cc * (a0 - La) + ck * v * a1))
+        # ---- Newmark update and history ----
         r = i0 + k - k0
         for i in range(n):
             q[i] = dq[i] + ck * aq[i]

@@ -266,19 +266,28 @@ class CoupledSolver:
         self._initial_acceleration()
 
     def _kernel_tables(self):
-        """Constant tables of the compiled kernel: per-wheel hub rows in their vehicle's own
-        DOFs, per-vehicle C/K blocks and the inverse of each vehicle's effective block
-        ``M + gamma dt C + beta dt^2 (K + sum_j k_j L_j L_j^T) + gamma dt sum_j c_j L_j L_j^T``
-        (the vehicle is active whenever its block is used)."""
+        """Constant tables of the compiled kernel, from the inverse of each vehicle's
+        effective block ``A = M + gamma dt C + beta dt^2 (K + sum_j k_j L_j L_j^T) + gamma dt
+        sum_j c_j L_j L_j^T`` (the vehicle is active whenever its block is used): per-wheel
+        hub rows L_j in their vehicle's own DOFs, ``A^-1 g``, ``A^-1 C``, ``A^-1 K`` (flat
+        blocks), ``A^-1 L_j``, ``L_j . A^-1 g``, ``L_j^T A^-1 C``, ``L_j^T A^-1 K`` and
+        ``H = L_j^T A^-1 L_k`` for wheels of one vehicle."""
         cc, ck = self.gamma * self.dt, self.beta * self.dt**2
         nw, nveh = self.n_wheels, len(self.runs)
-        self._kLw = np.zeros((nw, max(1, max((r.model.ndof for r in self.runs), default=0))))
-        blocks_C, blocks_K, blocks_A, blk = [], [], [], [0]
+        md = max(1, max((r.model.ndof for r in self.runs), default=0))
+        self._kLw = np.zeros((nw, md))
+        self._kAiL, self._kLC, self._kLK = (np.zeros((nw, md)) for _ in range(3))
+        self._klg = np.zeros(nw)
+        self._kag = np.zeros(self.n_vdof)
+        H = np.zeros((nw, nw))
+        blocks_C, blocks_K, blk = [], [], [0]
         for iv, r in enumerate(self.runs):
             m = r.model
+            o0, o1 = self._off[iv], self._off[iv + 1]
+            ws = slice(self._wslice[iv], self._wslice[iv + 1])
             Av = m.M + cc * m.C + ck * m.K
-            for j in range(self._wslice[iv], self._wslice[iv + 1]):
-                Lj = self._Lg[self._off[iv]:self._off[iv + 1], j]
+            for j in range(ws.start, ws.stop):
+                Lj = self._Lg[o0:o1, j]
                 self._kLw[j, :len(Lj)] = Lj
                 Av = Av + (cc * self._wc[j] + ck * self._wk[j]) * np.outer(Lj, Lj)
             if m.ndof:
@@ -287,29 +296,39 @@ class CoupledSolver:
                 except np.linalg.LinAlgError:
                     raise ValueError(f"vehicle {iv}: effective matrix is singular (check the "
                                      "vehicle parameters)") from None
+                AiC, AiK = Ainv @ m.C, Ainv @ m.K
+                ag = Ainv @ m.gravity
+                Lv = self._kLw[ws, :m.ndof]                  # (wheels, ndof)
+                self._kag[o0:o1] = ag
+                self._kAiL[ws, :m.ndof] = Lv @ Ainv.T
+                self._kLC[ws, :m.ndof] = Lv @ AiC
+                self._kLK[ws, :m.ndof] = Lv @ AiK
+                self._klg[ws] = Lv @ ag
+                H[ws, ws] = Lv @ Ainv @ Lv.T
             else:
-                Ainv = np.zeros((0, 0))
-            blocks_C.append(np.asarray(m.C, float).ravel())
-            blocks_K.append(np.asarray(m.K, float).ravel())
-            blocks_A.append(Ainv.ravel())
+                AiC = AiK = np.zeros((0, 0))
+            blocks_C.append(np.asarray(AiC, float).ravel())
+            blocks_K.append(np.asarray(AiK, float).ravel())
             blk.append(blk[-1] + m.ndof**2)
         cat = (lambda b: np.ascontiguousarray(np.concatenate(b)) if b else np.zeros(0))
-        self._kCb, self._kKb, self._kAinv = cat(blocks_C), cat(blocks_K), cat(blocks_A)
+        self._kAiC, self._kAiK = cat(blocks_C), cat(blocks_K)
         self._kblk = np.array(blk[:-1] if nveh else [0], dtype=np.int64)
         self._kDinv = 1.0 / (1.0 + cc * self._c_b + ck * self._k_b)
         self._kwveh = self._wveh.astype(np.int64)
         self._koff = self._off.astype(np.int64)
         self._kwsl = self._wslice.astype(np.int64)
-        self._kgv = np.ascontiguousarray(self._gv, dtype=float)
         pw = isinstance(self.modes, BeamModes) and self.modes._coefs[0].shape[1] >= 3
-        H = np.zeros((nw, nw))
-        for iv, r in enumerate(self.runs):
-            nd = r.model.ndof
-            if nd:
-                sw = slice(self._wslice[iv], self._wslice[iv + 1])
-                Lv = self._kLw[sw, :nd]
-                H[sw, sw] = Lv @ self._kAinv[self._kblk[iv]:self._kblk[iv] + nd * nd].reshape(nd, nd) @ Lv.T
         self._kH = H
+        # contact points: wheels of one vehicle at one offset share the deck's mode values
+        keys = [(int(self._wveh[j]), float(self._wdx[j])) for j in range(nw)]
+        first = {}
+        for j, key in enumerate(keys):
+            first.setdefault(key, j)
+        self._kpw = np.array(list(first.values()), dtype=np.int64)   # a wheel of each point
+        self._kwpt = np.array([list(first).index(key) for key in keys], dtype=np.int64)
+        self._kpveh = self._kwveh[self._kpw] if nw else np.zeros(0, np.int64)
+        # curvatures enter only through rigid wheel masses (moving-mass terms)
+        self._kcurv = bool(np.any(self._wm > 0))
         # chunk rows of the (B, 3, nw, n) shape table: about 8 MB, and at most 0.9 s ahead
         # (scenario roads extend 1 s past the run's end: vbi_ros.sim.build.path_extent)
         self._chunk = int(max(16, min(4096, 8_000_000 // max(1, 24 * self.n_modes * max(nw, 1)),
@@ -321,7 +340,8 @@ class CoupledSolver:
         """(n_modes, 3 n_wheels) [phi | phi' | phi''] at the wheels for chunk row k."""
         if not self._use_kernel:
             return self._bP[k]
-        return self._kP[k].transpose(2, 0, 1).reshape(self.n_modes, 3 * self.n_wheels)
+        x = self._bX[k]
+        return np.concatenate([self.modes.shape(x, d) for d in range(3)], axis=1)
 
     # ------------------------------------------------------------------ kinematics
     @property
@@ -389,18 +409,20 @@ class CoupledSolver:
             self._bco = self._coeffs(wm, self.gamma * self.dt, self.beta * self.dt**2)
 
     def _fill_kernel_shapes(self, X: np.ndarray):
-        """Kernel layout (B, 3, nw, n) of the mode values/slopes/curvatures at the wheels,
-        evaluated only where a wheel is on the deck (zero elsewhere, as ModalBasis.shape)."""
-        B, nw = X.shape
-        n = self.n_modes
+        """Kernel layout (B, nd, n_points, n) of the mode values, slopes (and curvatures when
+        needed) at the contact points, evaluated only where a point is on the deck (zero
+        elsewhere, as ModalBasis.shape)."""
+        X = np.ascontiguousarray(X[:, self._kpw])
+        B, npt = X.shape
+        n, nd = self.n_modes, 3 if self._kcurv else 2
         on = (X >= 0.0) & (X <= self.length)
-        P = np.zeros((B, 3, nw, n))
+        P = np.zeros((B, nd, npt, n))
         if on.any():
             if self._kpiece is not None:
-                _kernel.piecewise_shapes(*self._kpiece, np.ascontiguousarray(X), P, on)
+                _kernel.piecewise_shapes(*self._kpiece, X, P, on, nd)
             else:
                 pts = X[on]
-                for d in range(3):
+                for d in range(nd):
                     P[:, d][on] = self.modes.shape(pts, d).T
         self._kP, self._kon = P, on
 
@@ -611,11 +633,12 @@ class CoupledSolver:
             vact = act.astype(float)
             wact = vact[self._wveh] if nw else np.zeros(0)
             bad = _kernel.run_steps(
-                k0, k1, i, self._kP, self._bR, self._kon, wact, vact,
+                k0, k1, i, self._kP, self._bR, self._kon, wact, vact, self._kcurv,
                 dt, h1, h2, cc, ck, self._c_b, self._k_b, self._kDinv,
-                self._kwveh, self._wv, self._wk, self._wc, self._wm, self._wf0, self._kLw,
-                self._koff, self._kwsl, self._kblk, self._kCb, self._kKb, self._kAinv, self._kH,
-                self._kgv,
+                self._kwveh, self._kwpt, self._kpveh, self._wv, self._wk, self._wc, self._wm,
+                self._wf0, self._kLw, self._koff, self._kwsl, self._kblk,
+                self._kag, self._kAiC, self._kAiK, self._kAiL, self._klg, self._kLC, self._kLK,
+                self._kH,
                 self.q, self.qd, self.qdd, self.y, self.yd, self.ydd, self.contact_force,
                 Q, QD, QDD, Y, YD, YDD, F)
             if bad >= 0:
