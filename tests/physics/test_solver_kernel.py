@@ -163,3 +163,43 @@ def test_backend_choice_and_fallback(monkeypatch):
     assert CoupledSolver(modes).backend == "numpy"          # auto falls back to the reference
     with pytest.raises(ValueError, match="needs numba"):
         CoupledSolver(modes, backend="numba")
+
+
+@needs_numba
+def test_compiled_road_lookup_is_roadprofile_evaluate():
+    # the kernel's spline lookup repeats RoadProfile.evaluate's arithmetic: same bits
+    road = RoadProfile("D", x_min=-40.0, x_max=70.0, seed=11)
+    rng = np.random.default_rng(0)
+    x = np.concatenate([rng.uniform(-40.0, 70.0, 2000), [-40.0, 70.0, 0.0, road.x_grid[17]]])
+    sel = np.ones(x.size, bool)
+    sel[::7] = False
+    for tr in ("left", "right", "center"):
+        R = np.zeros((3, x.size, 2))
+        _kernel.road_eval(road._splines[tr].c, road.x_min, road.dx, road.n_grid, x, sel, R, 1)
+        for d, ref in enumerate(road.evaluate(x[sel], tr)):
+            np.testing.assert_array_equal(R[d, sel, 1], ref)
+        assert not R[:, ~sel].any() and not R[:, :, 0].any()
+
+
+@pytest.mark.parametrize("backend", ["numpy", "numba"])
+def test_road_needs_to_cover_only_where_vehicles_are_active(backend):
+    # a road exactly over the wheels' path from the start of the approach to the end of the
+    # run-out; the run goes on 3 s after the truck has stopped (it stays parked, off the
+    # road): the solver must not look the road up there, whatever its chunking
+    if backend == "numba" and not _kernel.AVAILABLE:
+        pytest.skip("numba not installed")
+    modes = SimplySupportedModes(L, EI, MBAR, 6)
+    run = VehicleRun(Truck7DOF(), 20.0, entry_time=0.2, approach=2.0, runout=3.0)
+    dx = run.model.wheel_dx
+    lo = run.start_x(L) + dx.min() - 0.01
+    hi = float(run.x_ref(run.end_time(L), L)) + dx.max() + 0.01
+    road = RoadProfile("C", x_min=lo, x_max=hi, seed=5)
+    n = int(round((run.end_time(L) + 3.0) / 1e-3))
+    h = CoupledSolver(modes, [run], road=road, dt=1e-3, backend=backend).advance(n)
+    vh = h.vehicles[0]
+    assert vh.active.any() and not vh.active[-1]
+    assert vh.contact_x[-1].max() > hi + 50.0                 # parked far past the road's end
+    # and a road that misses part of the approach is reported, not extrapolated
+    short = RoadProfile("C", x_min=lo + 1.0, x_max=hi, seed=5)
+    with pytest.raises(ValueError, match="outside the road profile range"):
+        CoupledSolver(modes, [run], road=short, dt=1e-3, backend=backend).advance(n)

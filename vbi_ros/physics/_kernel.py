@@ -102,6 +102,26 @@ def piecewise_shapes(breaks, c0, c1, c2, x, out, wsel, nd):
 
 
 @_njit
+def road_eval(c, x_min, dx, n_grid, x, sel, R, j):
+    """Road elevation m, slope, curvature 1/m of a uniform-grid cubic spline (coefficients
+    ``c`` (n_grid, 4), highest power first, knots ``x_min + i dx``) at ``x[b]`` where
+    ``sel[b]``, into ``R[:, b, j]``; the arithmetic of ``RoadProfile.evaluate`` (the caller
+    checks the range)."""
+    for b in range(x.shape[0]):
+        if not sel[b]:
+            continue
+        s = (x[b] - x_min) / dx
+        i = int(s)
+        if i > n_grid - 1:
+            i = n_grid - 1
+        t = (s - i) * dx
+        c0, c1, c2, c3 = c[i, 0], c[i, 1], c[i, 2], c[i, 3]
+        R[0, b, j] = ((c0 * t + c1) * t + c2) * t + c3
+        R[1, b, j] = (3.0 * c0 * t + 2.0 * c1) * t + c2
+        R[2, b, j] = 6.0 * c0 * t + 2.0 * c1
+
+
+@_njit
 def _lu_factor(A, piv, m):
     """LU factorisation of ``A[:m, :m]`` in place (partial pivoting, row swaps in ``piv``);
     returns False if singular."""
@@ -492,4 +512,4 @@ def run_steps(k0, k1, i0, P, R, onp, wact, vact, curv,
     return -1
 
 
-__all__ = ["AVAILABLE", "run_steps", "piecewise_shapes"]
+__all__ = ["AVAILABLE", "run_steps", "piecewise_shapes", "road_eval"]

@@ -28,6 +28,7 @@ from scipy.linalg.lapack import dgesv as _dgesv
 from . import _kernel
 from ._piecewise import BeamModes
 from .modal_basis import ModalBasis
+from .roughness import RoadProfile
 from .vehicles import G, VehicleModel
 
 #: backends of :class:`CoupledSolver`: "numpy" (reference), "numba" (compiled kernel,
@@ -329,10 +330,11 @@ class CoupledSolver:
         self._kpveh = self._kwveh[self._kpw] if nw else np.zeros(0, np.int64)
         # curvatures enter only through rigid wheel masses (moving-mass terms)
         self._kcurv = bool(np.any(self._wm > 0))
-        # chunk rows of the (B, 3, nw, n) shape table: about 8 MB, and at most 0.9 s ahead
-        # (scenario roads extend 1 s past the run's end: vbi_ros.sim.build.path_extent)
-        self._chunk = int(max(16, min(4096, 8_000_000 // max(1, 24 * self.n_modes * max(nw, 1)),
-                                      int(0.9 / self.dt))))
+        # chunk rows of the (B, nd, n_points, n) shape table: about 8 MB (the road is looked
+        # up only where vehicles are active, so the chunk need not stop at the road's end)
+        nd = 3 if self._kcurv else 2
+        self._chunk = int(max(16, min(4096, 8_000_000 // max(1, 8 * nd * self.n_modes
+                                                                * max(len(self._kpw), 1)))))
         self._kpiece = tuple(np.ascontiguousarray(a, dtype=float) for a in
                              (self.modes._breaks, *self.modes._coefs)) if pw else None
 
@@ -377,6 +379,7 @@ class CoupledSolver:
         chg[0] = bool(np.any(act[0] != prev))
         chg[1:] = np.any(act[1:] != act[:-1], axis=1)
         self._bchg = chg.tolist()
+        self._bchg_at = np.flatnonzero(chg)
         if self._use_kernel:
             self._fill_kernel_shapes(X)
         else:
@@ -387,26 +390,39 @@ class CoupledSolver:
                 P[:, :, d * nw:(d + 1) * nw] = self.modes.shape(flat, d).reshape(n, B, nw).transpose(1, 0, 2)
             self._bP = P
         R = np.zeros((3, B, nw))
-        if self.road is not None and self._use_kernel and callable(getattr(self.road, "evaluate", None)):
-            # one lookup per track for elevation, slope and curvature, where the wheel's vehicle
-            # is active (the kernel reads no other rows)
-            wact = act[:, self._wveh]
-            for tr in set(self._wtrack):
-                sel = np.zeros(nw, bool)
-                sel[[j for j in range(nw) if self._wtrack[j] == tr]] = True
-                mask = wact & sel[None, :]
-                if mask.any():
-                    for d, r in enumerate(self.road.evaluate(X[mask], tr)):
-                        R[d][mask] = np.asarray(r, float).reshape(-1)
-        elif self.road is not None:
-            for j in range(nw):
-                for d, f in enumerate((self.road.elevation, self.road.slope, self.road.curvature)):
-                    R[d, :, j] = np.asarray(f(X[:, j], self._wtrack[j]), float).reshape(B)
+        if self.road is not None and nw:
+            self._fill_road(X, act[:, self._wveh], R)
         self._bR = R
         wm = act[:, self._wveh].astype(float) if nw else np.zeros((B, 0))
         self._bwm = wm
         if not self._use_kernel:
             self._bco = self._coeffs(wm, self.gamma * self.dt, self.beta * self.dt**2)
+
+    def _fill_road(self, X: np.ndarray, wact: np.ndarray, R: np.ndarray):
+        """Road elevation, slope, curvature (3, B, nw) at the wheels where their vehicle is
+        active (zero elsewhere: a vehicle that has left or not yet started is not on the
+        road, so the road need only cover the approach, the deck and the run-out)."""
+        road, nw = self.road, self.n_wheels
+        if self._use_kernel and isinstance(road, RoadProfile):
+            # compiled lookup, the same arithmetic as RoadProfile.evaluate
+            xs = X[wact]
+            if xs.size == 0 or (xs.min() >= road.x_min and xs.max() <= road.x_max):
+                for j in range(nw):
+                    if wact[:, j].any():
+                        _kernel.road_eval(road._splines[self._wtrack[j]].c, road.x_min, road.dx,
+                                          road.n_grid, X[:, j], wact[:, j], R, j)
+                return
+        for j in range(nw):
+            mask = wact[:, j]
+            if not mask.any():
+                continue
+            tr = self._wtrack[j]
+            if callable(getattr(road, "evaluate", None)):
+                vals = road.evaluate(X[mask, j], tr)
+            else:
+                vals = [f(X[mask, j], tr) for f in (road.elevation, road.slope, road.curvature)]
+            for d, r in enumerate(vals):
+                R[d, mask, j] = np.asarray(r, float).reshape(-1)
 
     def _fill_kernel_shapes(self, X: np.ndarray):
         """Kernel layout (B, nd, n_points, n) of the mode values, slopes (and curvatures when
@@ -416,7 +432,8 @@ class CoupledSolver:
         B, npt = X.shape
         n, nd = self.n_modes, 3 if self._kcurv else 2
         on = (X >= 0.0) & (X <= self.length)
-        P = np.zeros((B, nd, npt, n))
+        P = self._kP if getattr(self, "_kP", None) is not None and self._kP.shape == (B, nd, npt, n) \
+            else np.empty((B, nd, npt, n))   # rows off the deck are never read
         if on.any():
             if self._kpiece is not None:
                 _kernel.piecewise_shapes(*self._kpiece, X, P, on, nd)
@@ -624,11 +641,10 @@ class CoupledSolver:
             k0 = self._row(s)
             # run to the chunk end, the requested count, or the next activity change
             k1 = min(self._chunk, k0 + (n_steps - i))
-            chg = self._bchg
-            for kk in range(k0 + 1, k1):
-                if chg[kk]:
-                    k1 = kk
-                    break
+            at = self._bchg_at
+            nxt = np.searchsorted(at, k0, side="right")
+            if nxt < len(at):
+                k1 = min(k1, int(at[nxt]))
             act = self._active
             vact = act.astype(float)
             wact = vact[self._wveh] if nw else np.zeros(0)
