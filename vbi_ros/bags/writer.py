@@ -86,11 +86,25 @@ class _DirectFile:
 
 
 class _FastIndex(MessageIndex):
-    """MessageIndex whose entries are serialized with numpy (same bytes)."""
+    """MessageIndex whose entries are serialized with numpy (same bytes); bulk entries are
+    kept as (n, 2) uint64 arrays (:meth:`add_array`), per-message ones as mcap's tuples."""
+
+    def _flush_tuples(self) -> None:
+        parts = self.__dict__.setdefault("_parts", [])
+        if self.records:
+            parts.append(np.asarray(self.records, dtype="<u8").reshape(-1, 2))
+            self.records.clear()
+
+    def add_array(self, entries: np.ndarray) -> None:
+        """Append entries ``(n, 2)``: log time, offset in the chunk (after any tuples)."""
+        self._flush_tuples()
+        self._parts.append(entries)
 
     def write(self, stream) -> None:
         from mcap.opcode import Opcode
-        entries = np.asarray(self.records, dtype="<u8").reshape(-1, 2)
+        self._flush_tuples()
+        entries = (np.concatenate(self._parts) if self._parts else np.zeros((0, 2))) \
+            .astype("<u8", copy=False)
         stream.start_record(Opcode.MESSAGE_INDEX)
         stream.write2(self.channel_id)
         stream.write4(entries.shape[0] * 16)
@@ -125,10 +139,10 @@ class _McapFile(_McapWriter):
         self.index_for(channel_id)
         super().add_message(channel_id, log_time, data, publish_time, sequence)
 
-    def add_records(self, records: np.ndarray, channel_ids: np.ndarray, log_times: np.ndarray,
+    def add_records(self, records, channel_ids: np.ndarray, log_times: np.ndarray,
                     ends: np.ndarray) -> None:
-        """Append prebuilt Message records (uint8 ``records``; ``ends`` = cumulative record
-        ends) that all fit in the open chunk, then finalize it if it is full."""
+        """Append prebuilt Message records (bytes-like ``records``; ``ends`` = cumulative
+        record ends) that all fit in the open chunk, then finalize it if it is full."""
         cb, st = self._chunk, self._Writer__statistics
         n = len(log_times)
         if n == 0:
@@ -141,14 +155,21 @@ class _McapFile(_McapWriter):
         else:
             cb.message_start_time = min(cb.message_start_time, lo)
         cb.message_end_time = max(cb.message_end_time, hi)
-        uniq, first = np.unique(channel_ids, return_index=True)
-        for cid in uniq[np.argsort(first)]:  # index order = first appearance, as add_message
-            sel = channel_ids == cid
-            self.index_for(int(cid)).records.extend(
-                zip(log_times[sel].tolist(), starts[sel].tolist()))
-            st.channel_message_counts[int(cid)] += int(sel.sum())
+        uniq, first, counts = np.unique(channel_ids, return_index=True, return_counts=True)
+        pairs = np.column_stack([np.asarray(log_times, np.uint64), starts.astype(np.uint64)])
+        if len(uniq) == 1:
+            by_channel = [(uniq[0], pairs, counts[0])]
+        else:
+            grouped = np.argsort(channel_ids, kind="stable")
+            bounds = np.concatenate(([0], np.cumsum(counts)))
+            by_channel = [(uniq[i], pairs[grouped[bounds[i]:bounds[i + 1]]], counts[i])
+                          for i in range(len(uniq))]
+        for i in np.argsort(first):  # index order = first appearance, as add_message
+            cid, entries, count = by_channel[i]
+            self.index_for(int(cid)).add_array(entries)
+            st.channel_message_counts[int(cid)] += int(count)
         cb.num_messages += n
-        cb.record_writer.write(records.tobytes())
+        cb.record_writer.write(records)
         if st.message_count == 0:
             st.message_start_time = lo
         else:
@@ -381,47 +402,42 @@ class BagWriter:
         all_log = np.concatenate([g[2] for g in groups])
         gid = np.concatenate([np.full(len(g[2]), i) for i, g in enumerate(groups)])
         order = np.argsort(all_log, kind="stable")
-        sizes_by_group = np.array([_REC_HEAD + g[1].shape[1] for g in groups])
-        sizes = sizes_by_group[gid[order]]
+        g_sorted = gid[order]
+        sizes = np.array([_REC_HEAD + g[1].shape[1] for g in groups])[g_sorted]
         ends_all = np.cumsum(sizes)
-        pos_in_merged = np.empty(len(order), dtype=np.int64)
-        pos_in_merged[order] = np.arange(len(order))
         starts_all = ends_all - sizes
-        chan = np.empty(len(order), dtype=np.int64)
-        # scatter each group's records straight to their byte ranges of the merged stream
-        # (a (messages x largest-record) staging array cost ~1 s per 10 s of the default
-        # scenario once the ~10 kB marker messages joined the ~0.3 kB sensor messages)
-        out = np.empty(int(ends_all[-1]), dtype=np.uint8)
-        first = 0
-        for i, (t, arr, log, pub) in enumerate(groups):
+        # every record as a row of its topic's record array, in the order of all_log; each
+        # piece of the merged stream is one join of its rows (no staging copy of the batch)
+        rows: list = []
+        for t, arr, log, pub in groups:
             n = len(log)
-            where = pos_in_merged[first:first + n]
-            first += n
             seq = (t.seq + 1 + np.arange(n)) & 0xFFFFFFFF
             t.seq += n
-            rec = _build_records(t.channel, seq, log, pub, arr, arr.shape[1])
-            out[starts_all[where][:, None] + np.arange(rec.shape[1])] = rec
-            chan[where] = i
+            rows.extend(_build_records(t.channel, seq, log, pub, arr, arr.shape[1]))
+        order_list = order.tolist()
+        cids_sorted = np.array([g[0].channel for g in groups])[g_sorted]
         log_sorted = all_log[order]
         k = 0
         n_total = len(order)
         while k < n_total:
             if self._needs_split(int(log_sorted[k]), 0):
                 self._split()
+                cids_sorted = np.array([g[0].channel for g in groups])[g_sorted]
             end = self._piece_end(log_sorted, ends_all, starts_all, k)
             lo_b = int(starts_all[k])
-            hi_b = int(ends_all[end - 1])
-            gsel = chan[k:end]
-            cids = np.array([groups[g][0].channel for g in range(len(groups))])[gsel]
+            data = b"".join([rows[i] for i in order_list[k:end]])
             try:
-                self._mcap.add_records(out[lo_b:hi_b], cids, log_sorted[k:end].astype(np.uint64),
+                self._mcap.add_records(data, cids_sorted[k:end],
+                                       log_sorted[k:end].astype(np.uint64),
                                        ends_all[k:end] - lo_b)
             except BagError as exc:
                 self._fail(exc)
+            gsel = g_sorted[k:end]
+            lsel = log_sorted[k:end]
             for g in np.unique(gsel):
                 sel = gsel == g
-                self._account(groups[g][0], int(sel.sum()), int(log_sorted[k:end][sel].min()),
-                              int(log_sorted[k:end][sel].max()))
+                self._account(groups[g][0], int(sel.sum()), int(lsel[sel].min()),
+                              int(lsel[sel].max()))
             k = end
 
     def _piece_end(self, log_sorted, ends_all, starts_all, k) -> int:
