@@ -167,6 +167,35 @@ def test_bulk_path_is_byte_identical_to_per_message_mcap(tmp_path):
     assert ours[:head_len] == ref_bytes[:head_len]
 
 
+def test_mixed_single_and_bulk_writes_equal_single_writes(tmp_path):
+    """write() and write_merged() interleaved on the same topics (same chunks, so a
+    channel's message index mixes per-message and bulk entries, and chunks fill mid-batch):
+    the file equals writing every message with write()."""
+    spec = load_contract().topics["bridge_accel"]
+    n = 900
+    stamps = to_stamp_ns(np.arange(n) / 100.0)
+    ids = ("A1", "B22")
+    payloads = [encoder_for(spec, sensor_id=s).encode(stamps, linear_acceleration__z=np.sin(
+        np.arange(n) * (k + 1))) for k, s in enumerate(ids)]
+    cuts = [0, 7, 8, 300, 301, 650, n]
+
+    def bag(root, bulk):
+        w = BagWriter(root / "bag", chunk_size=9_000)
+        conns = [w.add_topic(spec.name_for(sensor_id=s), spec.type) for s in ids]
+        for j, (a, b) in enumerate(zip(cuts[:-1], cuts[1:])):
+            if bulk and j % 2:
+                w.write_merged([(c, p[a:b], stamps[a:b]) for c, p in zip(conns, payloads)])
+            else:
+                for i in range(a, b):
+                    for c, p in zip(conns, payloads):
+                        w.write(c, p[i].tobytes(), int(stamps[i]))
+        w.close()
+        return (root / "bag" / "bag_0.mcap").read_bytes()
+
+    single = bag(tmp_path / "single", False)
+    assert bag(tmp_path / "mixed", True) == single
+
+
 def test_live_path_writes_message_by_message_in_order(tmp_path):
     spec = load_contract().topics["contact"]
     enc = encoder_for(spec, vehicle_id="t", wheel="front")
