@@ -362,20 +362,19 @@ def _batch_floats(builder, sb) -> tuple[np.ndarray, np.ndarray]:
     floating-point operations as :meth:`SceneBuilder.frame` + :func:`marker_specs` (same bits,
     signed zeros included: tests/plots/test_marker_bulk.py), applied to whole columns."""
     n = len(sb.t)
-    f8: list[np.ndarray] = []
-    f4: list[np.ndarray] = []
-
-    def col(v):
-        return np.broadcast_to(np.asarray(v, float), (n,))
+    # columns in layout order: a scalar (the same in every frame), a (k,) array, or a (k, w)
+    # block of w columns
+    f8: list = []
+    f4: list = []
 
     def head(position=(0.0, 0.0, 0.0), orientation=IDENTITY, scale=(1.0, 1.0, 1.0)):
-        f8.append(np.column_stack([col(v) for v in (*position, *orientation, *scale)]))
+        f8.extend((*position, *orientation, *scale))
 
     def points(*xyz):               # per point: (x, y, z) columns of (k,) or scalars
-        f8.append(np.column_stack([col(v) for v in xyz]))
+        f8.extend(xyz)
 
     def color(c):
-        f4.append(np.broadcast_to(np.asarray(_color32(c), float), (n, 4)))
+        f4.extend(_color32(c))
 
     dx = builder.deck_x
     zd = sb.deck_z
@@ -430,7 +429,7 @@ def _batch_floats(builder, sb) -> tuple[np.ndarray, np.ndarray]:
         points(*(v for k in range(len(sx)) for v in (sx[k], sy[k], sb.sensor_z[:, k])))
         color(RGBA["accelerometer"])
         cs = np.asarray([RGBA[t] for t in builder.sensor_types], np.float32).astype(float)
-        f4.append(np.broadcast_to(cs.reshape(-1), (n, cs.size)))
+        f4.extend(cs.reshape(-1).tolist())
         for k in range(len(sx)):
             head(position=(sx[k] + 0.0, sy[k] + 0.0, sb.sensor_z[:, k] + 0.6), scale=(0, 0, 0.35))
             color(RGBA["text"])
@@ -447,11 +446,35 @@ def _batch_floats(builder, sb) -> tuple[np.ndarray, np.ndarray]:
         for j in range(len(g.wheel_names)):
             head(position=(v["contact_x"][:, j], y[j], v["hub"][:, j]), orientation=qw,
                  scale=(2 * WHEEL_RADIUS, 2 * WHEEL_RADIUS, 0.4))
-            f4.append(np.where(v["liftoff"][:, j, None], lifted, wheel))
+            f4.append(np.where(v["liftoff"][:, j, None], lifted, wheel))   # (k, 4) block
         head(position=(c[:, 0] + 0.0, c[:, 1] + 0.0, c[:, 2] + (size[2] / 2 + 0.6)),
              scale=(0, 0, 0.5))
         color(RGBA["text"])
-    return np.concatenate(f8, axis=1), np.concatenate(f4, axis=1)
+    return _columns(f8, n), _columns(f4, n)
+
+
+def _columns(items: list, n: int) -> np.ndarray:
+    """``(n, width)`` float64 from scalars, (n,) columns and (n, w) blocks, in order."""
+    widths = [v.shape[1] if isinstance(v, np.ndarray) and v.ndim == 2 else 1 for v in items]
+    out = np.empty((n, sum(widths)))
+    j = 0
+    run: list = []                       # consecutive scalars, written as one row slice
+    for v, w in zip(items, widths):
+        if not isinstance(v, np.ndarray) or v.ndim == 0:
+            run.append(v)
+            continue
+        if run:
+            out[:, j:j + len(run)] = run
+            j += len(run)
+            run = []
+        if v.ndim == 2:
+            out[:, j:j + w] = v
+        else:
+            out[:, j] = v
+        j += w
+    if run:
+        out[:, j:j + len(run)] = run
+    return out
 
 
 class BulkEncoder:

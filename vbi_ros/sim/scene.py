@@ -141,6 +141,12 @@ class _VehicleGeometry:
         self.width = max(MIN_BODY_WIDTH, 2 * np.abs(dy).max() + 0.3)
         self.z_body = 2 * WHEEL_RADIUS + BODY_CLEARANCE + BODY_HEIGHT / 2
         self.yaw = 0.0 if self.direction == 1 else math.pi
+        # body plane fit z = a + b*u + c*v through the hubs: u ahead of the body middle, v
+        # left (a term only where the wheels spread along it)
+        u, v = dx - self.dx_mid, dy
+        self.fit_u, self.fit_v = bool(np.ptp(u) > 0), bool(np.ptp(v) > 0)
+        self.design = np.column_stack([np.ones_like(u)] + ([u] if self.fit_u else [])
+                                      + ([v] if self.fit_v else []))
 
 
 class SceneBuilder:
@@ -244,15 +250,14 @@ class SceneBuilder:
         hub = WHEEL_RADIUS + s * (q @ self._modes.shape(xc))
         # body: least-squares plane z = a + b*u + c*v through the hubs (u ahead of the body
         # middle, v left, in the vehicle's own frame); pitch nose-down +, roll left-up +
-        u, v = g.dx - g.dx_mid, g.dy
-        cols = [np.ones_like(u)] + ([u] if np.ptp(u) > 0 else []) + ([v] if np.ptp(v) > 0 else [])
-        coef = np.linalg.lstsq(np.column_stack(cols), hub, rcond=None)[0]
+        coef = np.linalg.lstsq(g.design, hub, rcond=None)[0]
         a = coef[0]
-        b = coef[1] if np.ptp(u) > 0 else 0.0
-        c = coef[-1] if np.ptp(v) > 0 else 0.0
+        b = coef[1] if g.fit_u else 0.0
+        c = coef[-1] if g.fit_v else 0.0
         orient = quaternion_rpy(math.atan(c), math.atan(-b), g.yaw)
-        base = np.array([float(x) + g.direction * g.dx_mid, g.lane, a])
-        center = base + np.array([0.0, 0.0, g.z_body - WHEEL_RADIUS])  # above the mid-axle
+        # above the mid-axle (base point + (0, 0, z_body - WHEEL_RADIUS), element by element)
+        center = np.array([(float(x) + g.direction * g.dx_mid) + 0.0, g.lane + 0.0,
+                           a + (g.z_body - WHEEL_RADIUS)])
         return hub, orient, center
 
     def _vehicle(self, g: _VehicleGeometry, q, st) -> VehicleBox:
