@@ -227,6 +227,8 @@ def run_steps(k0, k1, i0, P, R, onp, wact, vact, curv,
     fp = np.empty(npt)
     pact = np.empty(npt)
     idx = np.empty(npt, np.int64)
+    vlo = np.empty(npt, np.int64)   # on-deck points of the same vehicle: idx[vlo[a]:vhi[a]]
+    vhi = np.empty(npt, np.int64)
     mm = max(npt, n)
     U = np.empty((npt, n))
     X = np.empty((npt, n))
@@ -271,7 +273,18 @@ def run_steps(k0, k1, i0, P, R, onp, wact, vact, curv,
             if onp[k, p] and pact[p] != 0.0:
                 idx[m] = p
                 m += 1
-        wood = 0 < m <= n
+        a = 0
+        while a < m:    # points are numbered vehicle by vehicle
+            b = a
+            while b < m and pveh[idx[b]] == pveh[idx[a]]:
+                b += 1
+            for t in range(a, b):
+                vlo[t] = a
+                vhi[t] = b
+            a = b
+        # Woodbury (m x m system, ~3 m^2 n + m^3 / 1.5 flops) or the n x n matrix
+        # (~2 n^2 m + n^3 / 1.5), whichever is cheaper
+        wood = m > 0 and 3.0 * m * m * n + m * m * m / 1.5 <= 2.0 * n * n * m + n * n * n / 1.5
         if wood:
             for a in range(m):
                 p = idx[a]
@@ -281,18 +294,24 @@ def run_steps(k0, k1, i0, P, R, onp, wact, vact, curv,
                 p = idx[a]
                 for b in range(m):
                     t0 = t1 = t2 = 0.0
-                    for i in range(n):
-                        t0 += P[k, 0, p, i] * U[b, i]
-                        t1 += P[k, 1, p, i] * U[b, i]
+                    if b >= a:      # K0 = phi D^-1 phi^T is symmetric
+                        for i in range(n):
+                            t0 += P[k, 0, p, i] * U[b, i]
+                            t1 += P[k, 1, p, i] * U[b, i]
+                        K0[a, b] = t0
+                        K0[b, a] = t0
+                    else:
+                        for i in range(n):
+                            t1 += P[k, 1, p, i] * U[b, i]
                     if curv:
                         for i in range(n):
                             t2 += P[k, 2, p, i] * U[b, i]
-                    K0[a, b], K1[a, b], K2[a, b] = t0, t1, t2
+                    K1[a, b], K2[a, b] = t1, t2
             for a in range(m):
                 pa = idx[a]
                 for b in range(m):
                     s = C2[pa] * K2[a, b] if curv else 0.0
-                    for bb in range(m):
+                    for bb in range(vlo[a], vhi[a]):
                         s += C0[pa, idx[bb]] * K0[bb, b] + C1[pa, idx[bb]] * K1[bb, b]
                     M[a, b] = s + (1.0 if a == b else 0.0)
             if not _lu_factor(M, piv, m):
@@ -401,7 +420,7 @@ def run_steps(k0, k1, i0, P, R, onp, wact, vact, curv,
             for a in range(m):
                 pa = idx[a]
                 s = C2[pa] * e2[a] if curv else 0.0
-                for bb in range(m):
+                for bb in range(vlo[a], vhi[a]):
                     s += C0[pa, idx[bb]] * e0[bb] + C1[pa, idx[bb]] * e1[bb]
                 c[a] = s
             _lu_subst(M, piv, c, m)
@@ -429,7 +448,7 @@ def run_steps(k0, k1, i0, P, R, onp, wact, vact, curv,
                 pa = idx[a]
                 for i in range(n):
                     s = C2[pa] * P[k, 2, pa, i] if curv else 0.0
-                    for bb in range(m):
+                    for bb in range(vlo[a], vhi[a]):
                         pb = idx[bb]
                         s += C0[pa, pb] * P[k, 0, pb, i] + C1[pa, pb] * P[k, 1, pb, i]
                     X[a, i] = s
