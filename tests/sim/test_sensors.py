@@ -8,6 +8,7 @@ from vbi_ros.sim.sensors import (
     AA_RIPPLE_DB,
     SignalChain,
     design_antialias,
+    process_chains,
     sensor_seed,
 )
 
@@ -291,3 +292,29 @@ def test_bad_chunks():
     # 1-D chunks are accepted for a single channel
     i, m, _ = SignalChain(FS, 100.0).process(np.zeros(25))
     assert np.array_equal(i, [0, 10, 20]) and m.shape == (3, 1)
+
+
+def test_process_chains_equals_each_chain_alone():
+    """Chains of one anti-alias design filtered as one sosfilt call, mixed with other designs,
+    unfiltered chains and several dims, chunked: bit for bit what each chain gives alone."""
+    rng = np.random.default_rng(3)
+
+    def make():
+        return [SignalChain(FS, 200.0, 1, noise_rms=0.1, seed=1),
+                SignalChain(FS, 200.0, 3, bias=0.5, seed=2),
+                SignalChain(FS, 100.0, 2, adc_range=(-2, 2), adc_bits=12, seed=3),
+                SignalChain(FS, 200.0, 1, antialias=False, seed=4),
+                SignalChain(FS, 100.0, 1, seed=5)]
+
+    x = rng.standard_normal((3000, 8))
+    cols = [(0, 1), (1, 4), (4, 6), (6, 7), (7, 8)]
+    alone, joint = make(), make()
+    for a, b in ((0, 1), (1, 777), (777, 2000), (2000, 2000), (2000, 3000)):
+        res = process_chains(joint, [x[a:b, i:j] for i, j in cols])
+        for chain, (i, j), (ri, rm, rc) in zip(alone, cols, res):
+            ei, em, ec = chain.process(x[a:b, i:j])
+            np.testing.assert_array_equal(ri, ei)
+            assert rm.tobytes() == em.tobytes() and rc.tobytes() == ec.tobytes()
+    assert [c.n_clipped for c in alone] == [c.n_clipped for c in joint]
+    with pytest.raises(ValueError, match="NaN"):
+        process_chains(joint[:2], [x[:5, :1], np.full((5, 3), np.nan)])

@@ -212,6 +212,9 @@ class SignalChain:
         that are sample instants (global steps that are multiples of the decimation factor,
         step 0 included), the measured values there and the clean (unfiltered) truth there.
         """
+        return process_chains([self], [clean_chunk])[0]
+
+    def _check(self, clean_chunk) -> np.ndarray:
         x = np.asarray(clean_chunk, dtype=float)
         if x.ndim == 1 and self.dims == 1:
             x = x[:, None]
@@ -219,18 +222,20 @@ class SignalChain:
             raise ValueError(f"clean_chunk must have shape (k, {self.dims}), got {np.shape(clean_chunk)}")
         if not np.all(np.isfinite(x)):
             raise ValueError("clean_chunk contains NaN or inf")
+        if x.shape[0] and self.sos is not None and self._zi is None:
+            # start in steady state at the first value (no start-up ramp)
+            self._zi = signal.sosfilt_zi(self.sos)[:, :, None] * x[0][None, None, :]
+        return x
+
+    def _finish(self, x: np.ndarray, y: np.ndarray | None):
+        """The rest of :meth:`process` given ``y``, the anti-alias filter's output for ``x``
+        (None without a filter); the filter state is already advanced."""
         k = x.shape[0]
         first = (-self.steps) % self.decimation
         idx = np.arange(first, k, self.decimation, dtype=np.intp)
         if k == 0:
             return idx, np.empty((0, self.dims)), np.empty((0, self.dims))
-        if self.sos is not None:
-            if self._zi is None:  # start in steady state at the first value (no start-up ramp)
-                self._zi = signal.sosfilt_zi(self.sos)[:, :, None] * x[0][None, None, :]
-            y, self._zi = signal.sosfilt(self.sos, x, axis=0, zi=self._zi)
-            filtered = y[idx]
-        else:
-            filtered = x[idx]
+        filtered = y[idx] if self.sos is not None else x[idx]
         self.steps += k
 
         measured = filtered + self.bias
@@ -256,3 +261,30 @@ class SignalChain:
                 f"{'elliptic, %d SOS sections' % len(self.sos) if self.sos is not None else 'off'}, "
                 f"noise_rms={self.noise_rms.tolist()}, bias={self.bias.tolist()}, "
                 f"adc={self.adc_range}, bits={self.adc_bits})")
+
+
+def process_chains(chains, chunks) -> list:
+    """``[chain.process(chunk) ...]`` for pairs of distinct chains and their chunks, with the
+    anti-alias filters of chains of one design (and chunk length) run as one ``sosfilt``
+    over all their columns: the same values bit for bit (sosfilt filters each column on its
+    own), one call instead of one per chain. Every chunk is checked before any state moves."""
+    xs = [c._check(x) for c, x in zip(chains, chunks)]
+    ys: list = [None] * len(chains)
+    groups: dict[tuple, list[int]] = {}
+    for i, (c, x) in enumerate(zip(chains, xs)):
+        if c.sos is not None and x.shape[0]:
+            groups.setdefault((c.sos.shape, c.sos.tobytes(), x.shape[0]), []).append(i)
+    for idx in groups.values():
+        sos = chains[idx[0]].sos
+        if len(idx) == 1:
+            c = chains[idx[0]]
+            ys[idx[0]], c._zi = signal.sosfilt(sos, xs[idx[0]], axis=0, zi=c._zi)
+            continue
+        y, zf = signal.sosfilt(sos, np.concatenate([xs[i] for i in idx], axis=1), axis=0,
+                               zi=np.concatenate([chains[i]._zi for i in idx], axis=2))
+        col = 0
+        for i in idx:
+            d = xs[i].shape[1]
+            ys[i], chains[i]._zi = y[:, col:col + d], zf[:, :, col:col + d]
+            col += d
+    return [c._finish(x, y) for c, x, y in zip(chains, xs, ys)]

@@ -34,7 +34,7 @@ import numpy as np
 
 from vbi_ros.sim import build
 from vbi_ros.sim import scenario as sc
-from vbi_ros.sim.sensors import SignalChain, sensor_seed
+from vbi_ros.sim.sensors import SignalChain, process_chains, sensor_seed
 
 ODOM_CHANNELS = ("x", "y", "z", "roll", "pitch", "yaw", "speed", "z_rate", "roll_rate",
                  "pitch_rate")
@@ -371,21 +371,26 @@ class Simulation:
                                                        np.empty((0, info.dims)))
             return batch
         first_step = parts[0][0]
-        for info in self.sensors:
-            ts, meas, clean = [], [], []
-            for start, rows in parts:
+        out = {info.id: ([], [], []) for info in self.sensors}
+        for start, rows in parts:
+            # every chain of every sensor at once (one filter call per anti-alias design)
+            chains, chunks = [], []
+            for info in self.sensors:
                 values = self._eval[info.id](rows)
-                m_cols, c_cols, idx = [], [], None
                 col = 0
                 for chain in self._chains[info.id]:
-                    sub = values[:, col:col + chain.dims]
+                    chains.append(chain)
+                    chunks.append(values[:, col:col + chain.dims])
                     col += chain.dims
-                    idx, m, c = chain.process(sub)
-                    m_cols.append(m)
-                    c_cols.append(c)
-                ts.append((start + idx) * self.dt)
-                meas.append(np.hstack(m_cols))
-                clean.append(np.hstack(c_cols))
+            results = iter(process_chains(chains, chunks))
+            for info in self.sensors:
+                res = [next(results) for _ in self._chains[info.id]]
+                ts, meas, clean = out[info.id]
+                ts.append((start + res[-1][0]) * self.dt)
+                meas.append(np.hstack([m for _, m, _ in res]))
+                clean.append(np.hstack([c for _, _, c in res]))
+        for info in self.sensors:
+            ts, meas, clean = out[info.id]
             batch.sensors[info.id] = SensorSamples(np.concatenate(ts), np.vstack(meas),
                                                    np.vstack(clean))
         last = self.step_count + n
