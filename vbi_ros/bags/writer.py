@@ -180,6 +180,25 @@ class _McapFile(_McapWriter):
             self._Writer__finalize_chunk()
 
 
+#: YAML of offered_qos_profiles lists by their JSON (a bag has few distinct profiles; a
+#: 23-topic bag dumped the same few ~0.2 ms each): bounded, cleared when full
+_QOS_TEXT: dict[str, str] = {}
+
+
+def _qos_text(qos: list) -> str:
+    try:
+        key = json.dumps(qos)
+    except (TypeError, ValueError):   # not plain JSON data: no cache (YAML says what it can)
+        return _yaml.safe_dump(qos, sort_keys=False, default_flow_style=False).strip()
+    text = _QOS_TEXT.get(key)
+    if text is None:
+        text = _yaml.safe_dump(qos, sort_keys=False, default_flow_style=False).strip()
+        if len(_QOS_TEXT) >= 64:
+            _QOS_TEXT.clear()
+        _QOS_TEXT[key] = text
+    return text
+
+
 def _build_records(channel_ids, sequences, log_times, publish_times, payloads, sizes):
     """Message records (uint8) for messages of equal payload size ``sizes`` (scalar)."""
     n = len(log_times)
@@ -318,7 +337,7 @@ class BagWriter:
         if sid is None:
             sid = m.register_schema(t.type, "ros2msg", t.msgdef.encode("utf-8"))
             self._schemas[t.type] = sid
-        qos_text = _yaml.safe_dump(t.qos, sort_keys=False, default_flow_style=False).strip()
+        qos_text = _qos_text(t.qos)
         t.channel = m.register_channel(t.name, "cdr", sid, {
             "offered_qos_profiles": qos_text, "topic_type_hash": t.hash})
 
