@@ -89,16 +89,20 @@ def test_sprung_and_moving_mass_agree():
 
 
 @needs_numba
-def test_truck_on_rough_cracked_beam_agrees():
+@pytest.mark.parametrize("c_tyre", [0.0, 2e3])
+def test_truck_on_rough_cracked_beam_agrees(c_tyre):
     # exact modes of a cracked two-span beam (piecewise-polynomial shapes: the kernel's own
-    # evaluator) and two 7-DOF trucks on an ISO class C road with damped tyres
+    # evaluator) and two 7-DOF trucks on an ISO class C road, with undamped tyres (the kernel
+    # uses mode values only) and with damped ones on one truck (slopes too)
     beam = Beam([UniformPiece(30.0, 2.0e10, 1.2e4, section_height=1.5)], [0.0, 14.0, 30.0],
                 [Crack(7.0, depth=0.3), Crack(21.0, depth=0.5)])
     modes = beam.modes(8)
     road = RoadProfile("C", x_min=-60.0, x_max=90.0, seed=3)
-    runs = lambda: [VehicleRun(Truck7DOF(c_tyre_front=2e3, c_tyre_rear=3e3), 20.0, approach=5.0),
+    runs = lambda: [VehicleRun(Truck7DOF(c_tyre_front=c_tyre, c_tyre_rear=1.5 * c_tyre), 20.0,
+                               approach=5.0),
                     VehicleRun(Truck7DOF(), 16.0, entry_time=0.8, direction=-1, approach=4.0)]
     ref, new = _pair(modes, runs, 3500, road=road, dt=1e-3, damping=0.02)
+    assert new[0]._knder == (2 if c_tyre else 1)
     _compare(ref, new)
     # the trucks did cross: both were on the deck and forces are of the order of the weight
     for vh in ref[1].vehicles:

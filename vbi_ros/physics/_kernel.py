@@ -15,8 +15,9 @@ structure of the effective matrix instead of a dense LU of the whole system:
   ``m <= n_modes`` it is solved by the Woodbury identity written in point quantities
   (``phi_a . D^-1 phi_b`` etc.: an m x m system), otherwise the n x n matrix is formed
   (``O(n^2 m)``: still linear in the vehicles) and factorised;
-* mode curvatures are evaluated and used only when some wheel has a rigid (moving) mass:
-  otherwise they enter with zero coefficients.
+* mode slopes are evaluated and used only when some wheel has a tyre damper or a rigid
+  (moving) mass, curvatures only with a rigid mass: otherwise they enter with zero
+  coefficients (the paper's trucks: values only).
 
 Units and sign conventions are those of :mod:`vbi_ros.physics.solver` (SI, z up, contact
 force compression +). ``AVAILABLE`` is False when numba is missing; the solver then uses the
@@ -170,7 +171,7 @@ def _lu_subst(A, piv, b, m):
 
 
 @_njit
-def run_steps(k0, k1, i0, P, R, onp, wact, vact, curv,
+def run_steps(k0, k1, i0, P, R, onp, wact, vact, nder,
               dt, h1, h2, cc, ck, c_b, k_b, Dinv,
               wveh, wpt, pveh, wv, wk, wc, wm, wf0, Lw, off, wsl, blk,
               ag, AiC, AiK, AiL, lg, LC, LK, H,
@@ -181,8 +182,9 @@ def run_steps(k0, k1, i0, P, R, onp, wact, vact, curv,
     The deck sees the wheels through *contact points*: wheels of one vehicle at the same
     longitudinal offset (the left and right wheels of an axle) share mode values, so the
     modal work and the rank of the update scale with the points, not the wheels.
-    P (B, nd, np, n): mode value, slope (and curvature when ``curv``: some wheel has a rigid
-    mass) at every point; onp (B, np) point on the deck; R (3, B, nw) road elevation m,
+    P (B, nder, np, n): mode value (nder = 1), slope (2: some wheel has a tyre damper or a
+    rigid mass) and curvature (3: some wheel has a rigid mass) at every point; the terms
+    they would multiply are zero otherwise; onp (B, np) point on the deck; R (3, B, nw) road elevation m,
     slope, curvature 1/m per wheel; wact (nw,) / vact (nveh,) activity (1/0).
     Wheel tables: vehicle, point, signed speed m/s, k N/m (0 = none), c N s/m, rigid mass
     kg, static force N, Lw (nw, maxdof) hub rows in the vehicle's own DOFs; pveh: vehicle of
@@ -197,6 +199,8 @@ def run_steps(k0, k1, i0, P, R, onp, wact, vact, curv,
     State (q, qd, qdd, y, yd, ydd, F) is updated in place; rows i0.. of the history arrays
     are written. Returns -1 on success, else the chunk row that was singular.
     """
+    slope = nder >= 2
+    curv = nder >= 3
     n = q.shape[0]
     N = y.shape[0]
     nw = wv.shape[0]
@@ -297,10 +301,9 @@ def run_steps(k0, k1, i0, P, R, onp, wact, vact, curv,
                     if b >= a:      # K0 = phi D^-1 phi^T is symmetric
                         for i in range(n):
                             t0 += P[k, 0, p, i] * U[b, i]
-                            t1 += P[k, 1, p, i] * U[b, i]
                         K0[a, b] = t0
                         K0[b, a] = t0
-                    else:
+                    if slope:
                         for i in range(n):
                             t1 += P[k, 1, p, i] * U[b, i]
                     if curv:
@@ -347,8 +350,10 @@ def run_steps(k0, k1, i0, P, R, onp, wact, vact, curv,
             t0 = t1 = t2 = u0 = u1 = 0.0
             for i in range(n):
                 t0 += P[k, 0, p, i] * dq[i]
-                t1 += P[k, 1, p, i] * dq[i]
                 u0 += P[k, 0, p, i] * vq[i]
+            if slope:
+                for i in range(n):
+                    t1 += P[k, 1, p, i] * dq[i]
             g0[p], g1[p], v0[p] = t0, t1, u0
             if curv:
                 for i in range(n):
@@ -359,7 +364,9 @@ def run_steps(k0, k1, i0, P, R, onp, wact, vact, curv,
                 t0 = t1 = t2 = 0.0
                 for i in range(n):
                     t0 += P[k, 0, p, i] * yb[i]
-                    t1 += P[k, 1, p, i] * yb[i]
+                if slope:
+                    for i in range(n):
+                        t1 += P[k, 1, p, i] * yb[i]
                 if curv:
                     for i in range(n):
                         t2 += P[k, 2, p, i] * yb[i]
@@ -450,7 +457,9 @@ def run_steps(k0, k1, i0, P, R, onp, wact, vact, curv,
                     s = C2[pa] * P[k, 2, pa, i] if curv else 0.0
                     for bb in range(vlo[a], vhi[a]):
                         pb = idx[bb]
-                        s += C0[pa, pb] * P[k, 0, pb, i] + C1[pa, pb] * P[k, 1, pb, i]
+                        s += C0[pa, pb] * P[k, 0, pb, i]
+                        if slope:
+                            s += C1[pa, pb] * P[k, 1, pb, i]
                     X[a, i] = s
             for i in range(n):
                 for r in range(n):
@@ -473,7 +482,9 @@ def run_steps(k0, k1, i0, P, R, onp, wact, vact, curv,
                 t0 = t1 = t2 = 0.0
                 for i in range(n):
                     t0 += P[k, 0, p, i] * aq[i]
-                    t1 += P[k, 1, p, i] * aq[i]
+                if slope:
+                    for i in range(n):
+                        t1 += P[k, 1, p, i] * aq[i]
                 if curv:
                     for i in range(n):
                         t2 += P[k, 2, p, i] * aq[i]

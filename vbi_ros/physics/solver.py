@@ -328,11 +328,12 @@ class CoupledSolver:
         self._kpw = np.array(list(first.values()), dtype=np.int64)   # a wheel of each point
         self._kwpt = np.array([list(first).index(key) for key in keys], dtype=np.int64)
         self._kpveh = self._kwveh[self._kpw] if nw else np.zeros(0, np.int64)
-        # curvatures enter only through rigid wheel masses (moving-mass terms)
-        self._kcurv = bool(np.any(self._wm > 0))
+        # mode derivatives the wheels need: slopes enter through tyre dampers and rigid wheel
+        # masses (convective terms), curvatures only through rigid masses
+        self._knder = 3 if np.any(self._wm > 0) else 2 if np.any(self._wc > 0) else 1
         # chunk rows of the (B, nd, n_points, n) shape table: about 8 MB (the road is looked
         # up only where vehicles are active, so the chunk need not stop at the road's end)
-        nd = 3 if self._kcurv else 2
+        nd = self._knder
         self._chunk = int(max(16, min(4096, 8_000_000 // max(1, 8 * nd * self.n_modes
                                                                 * max(len(self._kpw), 1)))))
         self._kpiece = tuple(np.ascontiguousarray(a, dtype=float) for a in
@@ -430,7 +431,7 @@ class CoupledSolver:
         elsewhere, as ModalBasis.shape)."""
         X = np.ascontiguousarray(X[:, self._kpw])
         B, npt = X.shape
-        n, nd = self.n_modes, 3 if self._kcurv else 2
+        n, nd = self.n_modes, self._knder
         on = (X >= 0.0) & (X <= self.length)
         P = self._kP if getattr(self, "_kP", None) is not None and self._kP.shape == (B, nd, npt, n) \
             else np.empty((B, nd, npt, n))   # rows off the deck are never read
@@ -649,7 +650,7 @@ class CoupledSolver:
             vact = act.astype(float)
             wact = vact[self._wveh] if nw else np.zeros(0)
             bad = _kernel.run_steps(
-                k0, k1, i, self._kP, self._bR, self._kon, wact, vact, self._kcurv,
+                k0, k1, i, self._kP, self._bR, self._kon, wact, vact, self._knder,
                 dt, h1, h2, cc, ck, self._c_b, self._k_b, self._kDinv,
                 self._kwveh, self._kwpt, self._kpveh, self._wv, self._wk, self._wc, self._wm,
                 self._wf0, self._kLw, self._koff, self._kwsl, self._kblk,
