@@ -18,7 +18,6 @@ import os
 import shutil
 import signal
 import subprocess
-import sys
 import tempfile
 import time
 from pathlib import Path
@@ -28,22 +27,13 @@ from _common import b2_scenario, machine
 
 from vbi_ros.bags.headless import write_bag
 from vbi_ros.bags.reader import read_bag
+from vbi_ros.ros.spawn import node_command, node_env
 from vbi_ros.sim.simulation import Simulation
 
 
-def _env(domain: int) -> dict:
-    env = dict(os.environ)
-    env["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
-    env["ROS_DOMAIN_ID"] = str(domain)
-    env.pop("ROS_LOCALHOST_ONLY", None)
-    return env
-
-
 def _node(module: str, params: list[str], env, log: Path) -> subprocess.Popen:
-    cmd = [sys.executable, "-m", f"vbi_ros.ros.{module}", "--ros-args"]
-    for p in params:
-        cmd += ["-p", p]
-    return subprocess.Popen(cmd, env=env, stdout=open(log, "w"), stderr=subprocess.STDOUT)
+    return subprocess.Popen(node_command(module, *params), env=env, stdout=open(log, "w"),
+                            stderr=subprocess.STDOUT)
 
 
 def _stop(p: subprocess.Popen, timeout=30.0):
@@ -71,7 +61,7 @@ def achieved_factor(live_log, sim_stamps) -> float:
 
 
 def run_live(scenario: Path, factor: float, out: Path, domain: int):
-    env = _env(domain)
+    env = node_env(domain)
     rec = _node("recorder_node", [f"output:={out}"], env,
                 out.parent / f"{out.name}_rec.log")
     t0 = time.monotonic()

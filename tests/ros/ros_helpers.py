@@ -4,30 +4,16 @@ Imported by the tests as ``ros_helpers`` (a plain module: pytest's conftest modu
 several test folders would clash under one name)."""
 from __future__ import annotations
 
-import os
 import signal
 import subprocess
-import sys
 import time
 from pathlib import Path
 
+from vbi_ros.ros.spawn import node_command as node_cmd  # noqa: F401 (used by the tests)
+from vbi_ros.ros.spawn import node_env as ros_env  # noqa: F401
+
 DATA = Path(__file__).resolve().parents[1] / "data"
 SMALL = str(DATA / "small.yaml")
-
-
-def ros_env(domain: int) -> dict:
-    env = dict(os.environ)
-    env["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
-    env["ROS_DOMAIN_ID"] = str(domain)
-    env.pop("ROS_LOCALHOST_ONLY", None)
-    return env
-
-
-def node_cmd(module: str, *params: str) -> list[str]:
-    cmd = [sys.executable, "-m", f"vbi_ros.ros.{module}", "--ros-args"]
-    for p in params:
-        cmd += ["-p", p]
-    return cmd
 
 
 class Proc:

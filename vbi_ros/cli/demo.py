@@ -3,15 +3,14 @@ processes talking over DDS, runs the built-in default scenario (or the one given
 rosbag2/MCAP bag under ``bags/`` and prints what it holds (``vbi-ros bag info``)."""
 from __future__ import annotations
 
-import os
 import signal
 import subprocess
-import sys
 import time
 from datetime import datetime, timezone
 from pathlib import Path
 
 from vbi_ros.errors import VbiError
+from vbi_ros.ros.spawn import node_command, node_env
 
 
 def add_parser(sub) -> None:
@@ -29,10 +28,6 @@ def add_parser(sub) -> None:
     p.set_defaults(func=run)
 
 
-def _node_cmd(module: str) -> list[str]:
-    return [sys.executable, "-m", f"vbi_ros.ros.{module}"]
-
-
 def run(args) -> int:
     try:
         import rclpy  # noqa: F401
@@ -47,17 +42,13 @@ def run(args) -> int:
     if out.exists():
         raise VbiError(f"{out}: already exists; choose another --out")
     out.parent.mkdir(parents=True, exist_ok=True)
-    env = dict(os.environ)
-    env.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
+    env = node_env()
 
     ros_set = "[" + ",".join(repr(s) for s in args.set) + "]" if args.set else None
-    rec_cmd = _node_cmd("recorder_node") + ["--ros-args", "-p", f"output:={out}",
-                                            "-p", "use_sim_time:=true"]
-    sim_cmd = _node_cmd("sim_node") + ["--ros-args", "-p", f"scenario:={args.scenario}",
-                                       "-p", f"real_time_factor:={args.rate}",
-                                       "-p", "wait_for_subscribers:=1"]
-    if ros_set:
-        sim_cmd += ["-p", f"set:={ros_set}"]
+    rec_cmd = node_command("recorder_node", f"output:={out}", "use_sim_time:=true")
+    sim_cmd = node_command("sim_node", f"scenario:={args.scenario}",
+                           f"real_time_factor:={args.rate}", "wait_for_subscribers:=1",
+                           *([f"set:={ros_set}"] if ros_set else []))
     print(f"recording scenario '{scenario.name}' to {out} (real-time factor {args.rate:g})",
           flush=True)
     t0 = time.monotonic()
