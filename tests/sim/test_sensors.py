@@ -318,3 +318,12 @@ def test_process_chains_equals_each_chain_alone():
     assert [c.n_clipped for c in alone] == [c.n_clipped for c in joint]
     with pytest.raises(ValueError, match="NaN"):
         process_chains(joint[:2], [x[:5, :1], np.full((5, 3), np.nan)])
+
+
+def test_sosfilt_zi_cached_per_design_read_only():
+    from vbi_ros.sim import sensors
+    sos = design_antialias(FS, 200.0)
+    zi = sensors._sosfilt_zi(sos)
+    np.testing.assert_array_equal(zi, signal.sosfilt_zi(sos))
+    assert sensors._sosfilt_zi(sos.copy()) is zi and not zi.flags.writeable
+    assert sensors._sosfilt_zi(design_antialias(FS, 100.0)) is not zi

@@ -224,7 +224,7 @@ class SignalChain:
             raise ValueError("clean_chunk contains NaN or inf")
         if x.shape[0] and self.sos is not None and self._zi is None:
             # start in steady state at the first value (no start-up ramp)
-            self._zi = signal.sosfilt_zi(self.sos)[:, :, None] * x[0][None, None, :]
+            self._zi = _sosfilt_zi(self.sos)[:, :, None] * x[0][None, None, :]
         return x
 
     def _finish(self, x: np.ndarray, y: np.ndarray | None):
@@ -261,6 +261,23 @@ class SignalChain:
                 f"{'elliptic, %d SOS sections' % len(self.sos) if self.sos is not None else 'off'}, "
                 f"noise_rms={self.noise_rms.tolist()}, bias={self.bias.tolist()}, "
                 f"adc={self.adc_range}, bits={self.adc_bits})")
+
+
+#: sosfilt_zi by filter design (a run has one or two designs; ~0.1 ms each per chain)
+_ZI: dict[bytes, np.ndarray] = {}
+
+
+def _sosfilt_zi(sos: np.ndarray) -> np.ndarray:
+    """``scipy.signal.sosfilt_zi(sos)``, cached per design (read-only; bounded)."""
+    key = repr(sos.shape).encode() + sos.tobytes()
+    zi = _ZI.get(key)
+    if zi is None:
+        zi = signal.sosfilt_zi(sos)
+        zi.flags.writeable = False
+        if len(_ZI) >= 64:
+            _ZI.clear()
+        _ZI[key] = zi
+    return zi
 
 
 def process_chains(chains, chunks) -> list:
