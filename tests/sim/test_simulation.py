@@ -200,3 +200,14 @@ def test_contact_forces_sum_to_the_weight_at_rest():
     m = sim.runs[0].model
     assert f0.sum() == pytest.approx(m.weight, rel=1e-12)
     assert sim.status()["liftoff_wheels"] == []
+
+
+def test_rows_dot_equals_dot_rows_bit_for_bit():
+    from vbi_ros.sim.simulation import _dot_rows, _Rows
+    rng = np.random.default_rng(5)
+    q = rng.standard_normal((777, 20))
+    rows = _Rows(np.arange(777.0), q, q, q, [])
+    for v in (rng.standard_normal(20), np.where(np.arange(20) % 3, 0.0, 1.5), np.zeros(20)):
+        assert rows.dot("q", v).tobytes() == _dot_rows(q, v).tobytes()
+        assert rows.dot("q", v).tobytes() == _dot_rows(q[:1], v).tobytes() + \
+            _dot_rows(q[1:], v).tobytes()

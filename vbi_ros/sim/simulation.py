@@ -126,6 +126,18 @@ class _Rows:
 
     def __init__(self, t, q, qd, qdd, vehicles):
         self.t, self.q, self.qd, self.qdd, self.vehicles = t, q, qd, qdd, vehicles
+        self._transposed: dict[str, np.ndarray] = {}
+
+    def dot(self, field: str, v: np.ndarray) -> np.ndarray:
+        """``_dot_rows(self.<field>, v)`` (same bits), from a contiguous transposed copy of
+        the field made once for all the bridge sensors reading it."""
+        aT = self._transposed.get(field)
+        if aT is None:
+            aT = self._transposed[field] = np.ascontiguousarray(getattr(self, field).T)
+        out = np.zeros(aT.shape[1])
+        for i in np.flatnonzero(v):
+            out += aT[i] * v[i]
+        return out
 
 
 class Simulation:
@@ -246,13 +258,13 @@ class Simulation:
         x = np.array([float(s.x)])
         if s.type == "accelerometer":
             phi = self.modes.shape(x, 0)[:, 0]
-            return lambda rows: _dot_rows(rows.qdd, phi)[:, None]
+            return lambda rows: rows.dot("qdd", phi)[:, None]
         if s.type == "displacement":
             phi = self.modes.shape(x, 0)[:, 0]
-            return lambda rows: _dot_rows(rows.q, phi)[:, None]
+            return lambda rows: rows.dot("q", phi)[:, None]
         c = float(np.asarray(self.beam.c_bottom(x)).reshape(-1)[0])
         curv = self.modes.shape(x, 2)[:, 0] * c
-        return lambda rows: _dot_rows(rows.q, curv)[:, None]
+        return lambda rows: rows.dot("q", curv)[:, None]
 
     @staticmethod
     def _dof(model, *names):
