@@ -451,12 +451,15 @@ class BagWriter:
                                        ends_all[k:end] - lo_b)
             except BagError as exc:
                 self._fail(exc)
+            # per topic in the piece: count, first and last log time (sorted: min, max)
             gsel = g_sorted[k:end]
             lsel = log_sorted[k:end]
-            for g in np.unique(gsel):
-                sel = gsel == g
-                self._account(groups[g][0], int(sel.sum()), int(lsel[sel].min()),
-                              int(lsel[sel].max()))
+            uniq, first = np.unique(gsel, return_index=True)
+            last = len(gsel) - 1 - np.unique(gsel[::-1], return_index=True)[1]
+            counts = np.bincount(gsel, minlength=len(groups))[uniq]
+            for g, c, lo_i, hi_i in zip(uniq.tolist(), counts.tolist(), lsel[first].tolist(),
+                                        lsel[last].tolist()):
+                self._account(groups[g][0], c, lo_i, hi_i)
             k = end
 
     def _piece_end(self, log_sorted, ends_all, starts_all, k) -> int:
