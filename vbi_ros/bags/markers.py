@@ -304,6 +304,7 @@ class _Layout:
         self.stamp_idx = (np.array(stamps, np.int64) - 4) // 4
         self.f8_idx = np.concatenate([(o - 4) // 8 + np.arange(c) for o, c in f8])
         self.f4_idx = np.concatenate([(o - 4) // 4 + np.arange(c) for o, c in f4])
+        self.f8_runs, self.f4_runs = _runs(self.f8_idx), _runs(self.f4_idx)
 
     def encode(self, frames: list[list[dict]], stamps_ns) -> np.ndarray:
         """``(N, size)`` uint8: the MarkerArrays of N frames of specs (this structure), every
@@ -325,14 +326,24 @@ class _Layout:
         buf[:] = self.template
         body = buf[:, 4:]
         v8, v4 = body.view("<f8"), body.view("<f4")
-        v8[:, self.f8_idx] = f8
-        v4[:, self.f4_idx] = np.asarray(f4, np.float32)
+        f4 = np.asarray(f4, np.float32)
+        for view, src, runs in ((v8, f8, self.f8_runs), (v4, f4, self.f4_runs)):
+            for dst, start, count in runs:      # contiguous runs: slices, not an index array
+                view[:, dst:dst + count] = src[:, start:start + count]
         sec, nsec = np.divmod(np.asarray(stamps_ns, np.int64).reshape(-1), 1_000_000_000)
         if n and (sec.min() < -2**31 or sec.max() >= 2**31):
             raise ValueError("marker stamps must fit int32 seconds")
         body.view("<i4")[:, self.stamp_idx] = sec.astype(np.int32)[:, None]
         body.view("<u4")[:, self.stamp_idx + 1] = nsec.astype(np.uint32)[:, None]
         return buf[:, :self.size]
+
+
+def _runs(idx: np.ndarray) -> list[tuple[int, int, int]]:
+    """``idx`` as runs of consecutive values: (first value, position in idx, length)."""
+    breaks = np.flatnonzero(np.diff(idx) != 1) + 1
+    starts = np.concatenate(([0], breaks)).astype(int)
+    ends = np.concatenate((breaks, [len(idx)])).astype(int)
+    return [(int(idx[a]), int(a), int(b - a)) for a, b in zip(starts, ends) if b > a]
 
 
 def _floats8(specs) -> np.ndarray:
