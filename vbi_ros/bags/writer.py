@@ -425,14 +425,16 @@ class BagWriter:
         sizes = np.array([_REC_HEAD + g[1].shape[1] for g in groups])[g_sorted]
         ends_all = np.cumsum(sizes)
         starts_all = ends_all - sizes
-        # every record as a row of its topic's record array, in the order of all_log; each
+        # every record (a memoryview of its topic's record array), in the order of all_log; each
         # piece of the merged stream is one join of its rows (no staging copy of the batch)
         rows: list = []
         for t, arr, log, pub in groups:
             n = len(log)
             seq = (t.seq + 1 + np.arange(n)) & 0xFFFFFFFF
             t.seq += n
-            rows.extend(_build_records(t.channel, seq, log, pub, arr, arr.shape[1]))
+            rec = _build_records(t.channel, seq, log, pub, arr, arr.shape[1])
+            flat, size = memoryview(rec.reshape(-1)), rec.shape[1]
+            rows.extend([flat[i:i + size] for i in range(0, n * size, size)])
         order_list = order.tolist()
         cids_sorted = np.array([g[0].channel for g in groups])[g_sorted]
         log_sorted = all_log[order]
