@@ -24,9 +24,11 @@ from __future__ import annotations
 import errno
 import json
 import os
+import struct
 from pathlib import Path
 
 import numpy as np
+from mcap.opcode import Opcode
 from mcap.records import MessageIndex
 from mcap.writer import CompressionType
 from mcap.writer import Writer as _McapWriter
@@ -85,6 +87,10 @@ class _DirectFile:
             self.fd = -1
 
 
+_INDEX_HEAD = struct.Struct("<BQHI")    # opcode, record length, channel id, entries bytes
+_MESSAGE_INDEX = int(Opcode.MESSAGE_INDEX)
+
+
 class _FastIndex(MessageIndex):
     """MessageIndex whose entries are serialized with numpy (same bytes); bulk entries are
     kept as (n, 2) uint64 arrays (:meth:`add_array`), per-message ones as mcap's tuples."""
@@ -101,15 +107,14 @@ class _FastIndex(MessageIndex):
         self._parts.append(entries)
 
     def write(self, stream) -> None:
-        from mcap.opcode import Opcode
         self._flush_tuples()
-        entries = (np.concatenate(self._parts) if self._parts else np.zeros((0, 2))) \
-            .astype("<u8", copy=False)
-        stream.start_record(Opcode.MESSAGE_INDEX)
-        stream.write2(self.channel_id)
-        stream.write4(entries.shape[0] * 16)
+        parts = self._parts
+        entries = (parts[0] if len(parts) == 1 else np.concatenate(parts) if parts
+                   else np.zeros((0, 2))).astype("<u8", copy=False)
+        size = entries.shape[0] * 16
+        # the record mcap's start_record / write2 / write4 / finish_record would build
+        stream.write(_INDEX_HEAD.pack(_MESSAGE_INDEX, 2 + 4 + size, self.channel_id, size))
         stream.write(entries.tobytes())
-        stream.finish_record()
 
 
 class _McapFile(_McapWriter):
