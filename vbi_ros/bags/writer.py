@@ -144,35 +144,24 @@ class _McapFile(_McapWriter):
         self.index_for(channel_id)
         super().add_message(channel_id, log_time, data, publish_time, sequence)
 
-    def add_records(self, records, channel_ids: np.ndarray, log_times: np.ndarray,
-                    ends: np.ndarray) -> None:
-        """Append prebuilt Message records (bytes-like ``records``; ``ends`` = cumulative
-        record ends) that all fit in the open chunk, then finalize it if it is full."""
+    def add_records(self, records, by_channel: list, n: int, lo: int, hi: int) -> None:
+        """Append ``n`` prebuilt Message records (bytes-like ``records``, log times ``lo`` ..
+        ``hi``) that all fit in the open chunk, then finalize it if it is full.
+        ``by_channel``: ``[(channel id, log times, record starts relative to records)]`` in
+        order of first appearance (the message index order of add_message)."""
         cb, st = self._chunk, self._Writer__statistics
-        n = len(log_times)
         if n == 0:
             return
         base = cb.count
-        starts = base + np.concatenate(([0], ends[:-1]))
-        lo, hi = int(log_times.min()), int(log_times.max())
         if cb.num_messages == 0:
             cb.message_start_time = lo
         else:
             cb.message_start_time = min(cb.message_start_time, lo)
         cb.message_end_time = max(cb.message_end_time, hi)
-        uniq, first, counts = np.unique(channel_ids, return_index=True, return_counts=True)
-        pairs = np.column_stack([np.asarray(log_times, np.uint64), starts.astype(np.uint64)])
-        if len(uniq) == 1:
-            by_channel = [(uniq[0], pairs, counts[0])]
-        else:
-            grouped = np.argsort(channel_ids, kind="stable")
-            bounds = np.concatenate(([0], np.cumsum(counts)))
-            by_channel = [(uniq[i], pairs[grouped[bounds[i]:bounds[i + 1]]], counts[i])
-                          for i in range(len(uniq))]
-        for i in np.argsort(first):  # index order = first appearance, as add_message
-            cid, entries, count = by_channel[i]
-            self.index_for(int(cid)).add_array(entries)
-            st.channel_message_counts[int(cid)] += int(count)
+        for cid, logs, rel in by_channel:
+            self.index_for(cid).add_array(np.column_stack(
+                [logs.astype(np.uint64), (rel + base).astype(np.uint64)]))
+            st.channel_message_counts[cid] += len(logs)
         cb.num_messages += n
         cb.record_writer.write(records)
         if st.message_count == 0:
@@ -441,32 +430,45 @@ class BagWriter:
             flat, size = memoryview(rec.reshape(-1)), rec.shape[1]
             rows.extend([flat[i:i + size] for i in range(0, n * size, size)])
         order_list = order.tolist()
-        cids_sorted = np.array([g[0].channel for g in groups])[g_sorted]
+        # topics of the groups (two items of one topic share its channel and counts)
+        topics: list[_Topic] = []
+        t_of_group = np.empty(len(groups), dtype=np.int64)
+        for i, g in enumerate(groups):
+            j = next((j for j, t in enumerate(topics) if t is g[0]), None)
+            if j is None:
+                j = len(topics)
+                topics.append(g[0])
+            t_of_group[i] = j
+        t_sorted = t_of_group[g_sorted]
         log_sorted = all_log[order]
         k = 0
         n_total = len(order)
         while k < n_total:
             if self._needs_split(int(log_sorted[k]), 0):
                 self._split()
-                cids_sorted = np.array([g[0].channel for g in groups])[g_sorted]
             end = self._piece_end(log_sorted, ends_all, starts_all, k)
             lo_b = int(starts_all[k])
             data = b"".join([rows[i] for i in order_list[k:end]])
+            # per topic in the piece (time-sorted): its records in order, first and last
+            tsel, lsel = t_sorted[k:end], log_sorted[k:end]
+            perm = np.argsort(tsel, kind="stable")
+            counts = np.bincount(tsel, minlength=len(topics))
+            begin = np.cumsum(counts) - counts
+            present = np.flatnonzero(counts)
+            firsts = perm[begin[present]]
+            lasts = perm[begin[present] + counts[present] - 1]
+            rel = starts_all[k:end] - lo_b
+            by_channel = []
+            for j in present[np.argsort(firsts, kind="stable")]:  # first appearance
+                sel = perm[begin[j]:begin[j] + counts[j]]
+                by_channel.append((topics[j].channel, lsel[sel], rel[sel]))
             try:
-                self._mcap.add_records(data, cids_sorted[k:end],
-                                       log_sorted[k:end].astype(np.uint64),
-                                       ends_all[k:end] - lo_b)
+                self._mcap.add_records(data, by_channel, end - k, int(lsel[0]), int(lsel[-1]))
             except BagError as exc:
                 self._fail(exc)
-            # per topic in the piece: count, first and last log time (sorted: min, max)
-            gsel = g_sorted[k:end]
-            lsel = log_sorted[k:end]
-            uniq, first = np.unique(gsel, return_index=True)
-            last = len(gsel) - 1 - np.unique(gsel[::-1], return_index=True)[1]
-            counts = np.bincount(gsel, minlength=len(groups))[uniq]
-            for g, c, lo_i, hi_i in zip(uniq.tolist(), counts.tolist(), lsel[first].tolist(),
-                                        lsel[last].tolist()):
-                self._account(groups[g][0], c, lo_i, hi_i)
+            for j, c, lo_i, hi_i in zip(present.tolist(), counts[present].tolist(),
+                                        lsel[firsts].tolist(), lsel[lasts].tolist()):
+                self._account(topics[j], c, lo_i, hi_i)
             k = end
 
     def _piece_end(self, log_sorted, ends_all, starts_all, k) -> int:
