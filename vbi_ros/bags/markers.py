@@ -101,7 +101,11 @@ def _m(ns, mid, mtype, position=(0.0, 0.0, 0.0), orientation=IDENTITY, scale=(1.
 def marker_specs(scene) -> list[dict]:
     """Plain marker descriptions of a scene (positions m in frame ``bridge``): dicts with
     ``ns, id, type, position (3), orientation (x y z w), scale (3), color (rgba 0..1),
-    points (n, 3), colors (n, 4), text``."""
+    points (n, 3), colors (n, 4), text``.
+
+    :func:`_batch_floats` computes the same float fields for many frames at once (what
+    :class:`MarkerStream` writes): a change here needs the same change there
+    (tests/plots/test_marker_bulk.py compares the two frame by frame)."""
     out = []
     deck = scene.deck
     out.append(_m("deck", 0, LINE_STRIP, scale=(DECK_WIDTH, 0, 0), color=RGBA["deck"],

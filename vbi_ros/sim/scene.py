@@ -341,5 +341,5 @@ class _Row:
         self.liftoff, self.active, self.on_bridge = vh.liftoff[k], vh.active[k], vh.on_bridge[k]
 
 
-__all__ = ["Scene", "SceneBatch", "SceneBuilder", "VehicleBox", "auto_scale", "static_reference_deflection",
-           "quaternion_rpy", "rotate"]
+__all__ = ["Scene", "SceneBatch", "SceneBuilder", "VehicleBox", "auto_scale",
+           "static_reference_deflection", "quaternion_rpy", "rotate"]
