@@ -419,8 +419,9 @@ class BagWriter:
         sizes = np.array([_REC_HEAD + g[1].shape[1] for g in groups])[g_sorted]
         ends_all = np.cumsum(sizes)
         starts_all = ends_all - sizes
-        # every record (a memoryview of its topic's record array), in the order of all_log; each
-        # piece of the merged stream is one join of its rows (no staging copy of the batch)
+        # every record as a memoryview into its topic's record array, in the order of all_log;
+        # each piece of the merged stream is one bytes join of its records (no per-byte
+        # scatter into a staging array)
         rows: list = []
         for t, arr, log, pub in groups:
             n = len(log)
