@@ -159,8 +159,10 @@ class _McapFile(_McapWriter):
             cb.message_start_time = min(cb.message_start_time, lo)
         cb.message_end_time = max(cb.message_end_time, hi)
         for cid, logs, rel in by_channel:
-            self.index_for(cid).add_array(np.column_stack(
-                [logs.astype(np.uint64), (rel + base).astype(np.uint64)]))
+            entries = np.empty((len(logs), 2), np.uint64)
+            entries[:, 0] = logs
+            entries[:, 1] = rel + base
+            self.index_for(cid).add_array(entries)
             st.channel_message_counts[cid] += len(logs)
         cb.num_messages += n
         cb.record_writer.write(records)
