@@ -183,3 +183,24 @@ def test_foxglove_layout_shows_contract_topics():
     def leaves(node):
         return [node] if isinstance(node, str) else leaves(node["first"]) + leaves(node["second"])
     assert sorted(leaves(layout["layout"])) == sorted(panels)
+
+
+def test_vehicle_poses_in_bulk_have_the_bits_of_single_frames():
+    # the headless bag computes a batch of frames at once, the live node one frame at a time:
+    # both must give the same bytes (element-wise arithmetic in a fixed order)
+    sim = Simulation.load(SMALL)
+    b = SceneBuilder(sim, scale=300.0)
+    sim.advance(900)
+    h = sim.solver_history
+    g, vh = b.vehicles[0], h.vehicles[0]
+    rows = np.arange(0, 900, 7)
+    hub, orient, center = b._poses(g, h.q[rows], vh.x[rows], vh.contact_x[rows])
+    for i, r in enumerate(rows):
+        one = b._pose(g, h.q[r], vh.x[r], vh.contact_x[r])
+        for got, ref in zip(one, (hub[i], orient[i], center[i])):
+            assert got.tobytes() == ref.tobytes()
+    # the deck deflection under the wheels: BeamModes.combine = q . phi(x) to round-off
+    w = sim.modes.combine(vh.contact_x[rows], h.q[rows])
+    ref = np.array([sim.modes.shape(vh.contact_x[r]).T @ h.q[r] for r in rows])
+    assert np.abs(w - ref).max() <= 1e-12 * np.abs(ref).max()
+    assert np.abs(ref).max() > 1e-4                       # the truck is on the deck

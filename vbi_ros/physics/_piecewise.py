@@ -66,6 +66,25 @@ class BeamModes(ModalBasis):
             out[:, (x < 0.0) | (x > self.length)] = 0.0
         return out
 
+    def combine(self, x, coords) -> np.ndarray:
+        """``sum_m coords[f, m] phi_m(x[f, p])``: (F, P) deflections (m, for modal
+        coordinates ``coords`` (F, n_modes)) at points ``x`` (F, P) m; 0 off the beam.
+        Element by element in a fixed order (no BLAS or einsum), so a frame gets the same
+        bits whether it is evaluated alone or with others."""
+        x = np.asarray(x, dtype=float)
+        q = np.asarray(coords, dtype=float)
+        c = self._coefs[0]
+        idx = np.searchsorted(self._inner, x, side="right")
+        t = x - self._breaks[idx]
+        cs = c[idx]                                   # (F, P, deg+1, n_modes)
+        d = cs[..., 0] * q[:, None, None, 0]
+        for m in range(1, c.shape[2]):
+            d = d + cs[..., m] * q[:, None, None, m]  # (F, P, deg+1)
+        w = d[..., -1]
+        for k in range(c.shape[1] - 2, -1, -1):
+            w = w * t + d[..., k]
+        return np.where((x < 0.0) | (x > self.length), 0.0, w)
+
     def truncate(self, n):
         if not 1 <= n <= self.n_modes:
             raise ValueError(f"n must be between 1 and {self.n_modes}, got {n}")

@@ -124,6 +124,33 @@ def auto_scale(sim) -> float:
     return _nice_floor(AUTO_FRACTION * sim.beam.length / w_ref)
 
 
+def _dot_rows(row, M):
+    """``M @ row`` for M (F, k), term by term in order (the same bits for any F)."""
+    out = M[:, 0] * row[0]
+    for j in range(1, len(row)):
+        out = out + M[:, j] * row[j]
+    return out
+
+
+def _dot_rows(row, M):
+    """``M @ row`` for M (F, k), term by term in order (the same bits for any F)."""
+    out = M[:, 0] * row[0]
+    for j in range(1, len(row)):
+        out = out + M[:, j] * row[j]
+    return out
+
+
+def _dot_rows_t(Q, phi):
+    """``Q @ phi`` for Q (F, n) and phi (n, k), term by term over n in order (the same bits
+    for any F); (F, k)."""
+    if phi.shape[1] == 0 or phi.shape[0] == 0:
+        return np.zeros((Q.shape[0], phi.shape[1]))
+    out = Q[:, 0:1] * phi[0]
+    for m in range(1, phi.shape[0]):
+        out = out + Q[:, m:m + 1] * phi[m]
+    return out
+
+
 class _VehicleGeometry:
     """Fixed drawing data of one vehicle run."""
 
@@ -147,6 +174,7 @@ class _VehicleGeometry:
         self.fit_u, self.fit_v = bool(np.ptp(u) > 0), bool(np.ptp(v) > 0)
         self.design = np.column_stack([np.ones_like(u)] + ([u] if self.fit_u else [])
                                       + ([v] if self.fit_v else []))
+        self.pinv = np.linalg.pinv(self.design)   # least-squares coefficients = pinv @ hubs
 
 
 class SceneBuilder:
@@ -245,19 +273,34 @@ class SceneBuilder:
         """A vehicle's drawn wheel hub heights (nw,), body orientation (x y z w) and body
         centre (3,) for modal coordinates ``q``, reference position ``x`` and wheel contact
         positions ``xc`` (nw,)."""
+        hub, orient, center = self._poses(g, np.asarray(q, float)[None], np.array([float(x)]),
+                                          np.asarray(xc, float)[None])
+        return hub[0], orient[0], center[0]
+
+    def _poses(self, g: _VehicleGeometry, Q, X, XC):
+        """:meth:`_pose` for F frames at once: ``Q`` (F, n_modes), ``X`` (F,), ``XC`` (F, nw)
+        -> hub (F, nw), orientation (F, 4), centre (F, 3); the same bits per frame as alone
+        (element-wise arithmetic in a fixed order; the angles per frame with math)."""
         s = self.scale
+        F = len(X)
         # wheels ride the (exaggerated) deflected deck; 0 off the deck (modes vanish outside)
-        hub = WHEEL_RADIUS + s * (q @ self._modes.shape(xc))
+        if hasattr(self._modes, "combine"):
+            w = self._modes.combine(XC, Q)
+        else:
+            w = np.array([Q[f] @ self._modes.shape(XC[f]) for f in range(F)]).reshape(XC.shape)
+        hub = WHEEL_RADIUS + s * w
         # body: least-squares plane z = a + b*u + c*v through the hubs (u ahead of the body
-        # middle, v left, in the vehicle's own frame); pitch nose-down +, roll left-up +
-        coef = np.linalg.lstsq(g.design, hub, rcond=None)[0]
+        # middle, v left, in the vehicle's own frame), coefficients = pinv(design) @ hub
+        # summed wheel by wheel; pitch nose-down +, roll left-up +
+        coef = [_dot_rows(row, hub) for row in g.pinv]
         a = coef[0]
-        b = coef[1] if g.fit_u else 0.0
-        c = coef[-1] if g.fit_v else 0.0
-        orient = quaternion_rpy(math.atan(c), math.atan(-b), g.yaw)
+        b = coef[1] if g.fit_u else np.zeros(F)
+        c = coef[-1] if g.fit_v else np.zeros(F)
+        orient = np.array([quaternion_rpy(math.atan(float(ci)), math.atan(-float(bi)), g.yaw)
+                           for bi, ci in zip(b, c)]).reshape(F, 4)
         # above the mid-axle (base point + (0, 0, z_body - WHEEL_RADIUS), element by element)
-        center = np.array([(float(x) + g.direction * g.dx_mid) + 0.0, g.lane + 0.0,
-                           a + (g.z_body - WHEEL_RADIUS)])
+        center = np.column_stack([(np.asarray(X, float) + g.direction * g.dx_mid) + 0.0,
+                                  np.full(F, g.lane + 0.0), a + (g.z_body - WHEEL_RADIUS)])
         return hub, orient, center
 
     def _vehicle(self, g: _VehicleGeometry, q, st) -> VehicleBox:
@@ -318,10 +361,10 @@ def _batch(builder: SceneBuilder, history, rows) -> SceneBatch:
     vehicles = []
     for g, vh in zip(builder.vehicles, history.vehicles):
         nw = len(g.wheel_names)
-        hub, orient, center = np.empty((n, nw)), np.empty((n, 4)), np.empty((n, 3))
-        for i, (k, q) in enumerate(zip(rows, qs)):
-            hub[i], orient[i], center[i] = builder._pose(g, q, vh.x[k],
-                                                        np.asarray(vh.contact_x[k], float))
+        hub, orient, center = builder._poses(
+            g, np.asarray(history.q[rows], float).reshape(n, -1),
+            np.asarray(vh.x[rows], float).reshape(n),
+            np.asarray(vh.contact_x[rows], float).reshape(n, nw))
         vehicles.append({"contact_x": np.asarray(vh.contact_x[rows], float).reshape(n, nw),
                          "hub": hub, "orientation": orient, "center": center,
                          "liftoff": np.asarray(vh.liftoff[rows], bool).reshape(n, nw)})
