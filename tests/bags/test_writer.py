@@ -129,6 +129,24 @@ def test_self_description_is_readable_without_vbi_ros(sample_bag):
     assert inner["version"] == 9 and inner["message_count"] > 0
 
 
+def test_metadata_yaml_is_the_rosbag2_record_nested_and_parses_the_same(tmp_path):
+    # metadata.yaml reuses the record's YAML text indented under its top key: it must parse
+    # to exactly the document a fresh dump gives, also with awkward custom strings
+    tricky = {"multi": "line one\n\n  indented: x\n- dash\n", "quotes": "'single' \"double\" #",
+              "long": "a few words " * 40, "colon": "key: value", "empty": "", "yes": "yes"}
+    with BagWriter(tmp_path / "b", custom_data=tricky) as w:
+        c = w.add_topic("/x", "std_msgs/msg/String")
+        w.write(c, b"\x00\x01\x00\x00\x01\x00\x00\x00\x00\x00\x00\x00", 1_000_000_000)
+    text = (tmp_path / "b" / "metadata.yaml").read_text()
+    doc = yaml.safe_load(text)["rosbag2_bagfile_information"]
+    with open(tmp_path / "b" / "b_0.mcap", "rb") as fh:
+        rec = {m.name: m.metadata for m in make_reader(fh).iter_metadata()}["rosbag2"]
+    assert yaml.safe_load(rec["serialized_metadata"]) == doc
+    assert all(doc["custom_data"][k] == v for k, v in tricky.items())
+    fresh = yaml.safe_dump({"rosbag2_bagfile_information": doc}, sort_keys=False)
+    assert yaml.safe_load(fresh) == yaml.safe_load(text)
+
+
 def test_bulk_path_is_byte_identical_to_per_message_mcap(tmp_path):
     """Same messages through mcap's own Writer.add_message vs our numpy records."""
     spec = load_contract().topics["bridge_accel"]

@@ -609,8 +609,10 @@ class BagWriter:
                 "duration": (f["end"] - f["start"]) if f["count"] else 0, "count": f["count"]}
         try:
             self._mcap.add_metadata("vbi_ros", dict(self.custom_data))
-            self._mcap.add_metadata("rosbag2", {"serialized_metadata": _yaml.safe_dump(
-                self._metadata(extra=[info]), sort_keys=False, default_flow_style=False)})
+            meta = self._metadata(extra=[info])
+            text = _yaml.safe_dump(meta, sort_keys=False, default_flow_style=False)
+            self._last_meta = (meta, text)   # metadata.yaml nests the same document
+            self._mcap.add_metadata("rosbag2", {"serialized_metadata": text})
             self._mcap.finish()
         except BagError as exc:
             self._fail(exc)
@@ -648,7 +650,10 @@ class BagWriter:
         }
 
     def _write_metadata_yaml(self) -> None:
-        write_metadata_yaml(self.path, self._metadata())
+        meta = self._metadata()
+        last = getattr(self, "_last_meta", None)
+        text = last[1] if last is not None and last[0] == meta else None
+        write_metadata_yaml(self.path, meta, text)
 
     def close(self) -> dict[str, int]:
         """Finish the open file and write metadata.yaml; returns messages per topic."""
@@ -685,10 +690,17 @@ class BagWriter:
                 pass
 
 
-def write_metadata_yaml(bag_dir: Path, info: dict) -> None:
-    """Write ``metadata.yaml`` atomically (temp file + rename)."""
-    text = _yaml.safe_dump({"rosbag2_bagfile_information": info}, sort_keys=False,
-                          default_flow_style=False)
+def write_metadata_yaml(bag_dir: Path, info: dict, info_text: str | None = None) -> None:
+    """Write ``metadata.yaml`` atomically (temp file + rename). ``info_text``: the block
+    YAML of ``info`` when already dumped (the MCAP's rosbag2 record holds it): nested under
+    the top key by indenting every line (block YAML's structure is relative indentation;
+    quoted scalars ignore their continuation lines' indentation), not dumped again."""
+    if info_text is None:
+        text = _yaml.safe_dump({"rosbag2_bagfile_information": info}, sort_keys=False,
+                              default_flow_style=False)
+    else:
+        text = "rosbag2_bagfile_information:\n" + "".join(
+            "  " + line if line.strip() else line for line in info_text.splitlines(True))
     tmp = Path(bag_dir) / "metadata.yaml.tmp"
     with open(tmp, "w") as fh:
         fh.write(text)

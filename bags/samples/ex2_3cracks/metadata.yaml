@@ -242,108 +242,105 @@ rosbag2_bagfile_information:
     vbi_ros.version: 0.1.0
     vbi_ros.contract_version: '1'
     vbi_ros.sim_epoch: '1.0'
-    vbi_ros.ground_truth: '{"scenario_name": "paper-ex2-3cracks", "damaged": true,
-      "cracks": [{"x": 15.0, "depth": 0.5, "flexibility": 2.6908548046875005, "section_height":
+    vbi_ros.ground_truth: '{"scenario_name": "paper-ex2-3cracks", "damaged": true, "cracks":
+      [{"x": 15.0, "depth": 0.5, "flexibility": 2.6908548046875005, "section_height":
       1.0}, {"x": 30.0, "depth": 0.5, "flexibility": 2.6908548046875005, "section_height":
       1.0}, {"x": 45.0, "depth": 0.5, "flexibility": 2.6908548046875005, "section_height":
       1.0}], "crack_variant": "paper", "frequencies_damaged_hz": [5.812576548142913,
-      7.559883128633603, 11.160773037576059, 22.404412768901626, 24.617540185041,
-      37.282040433096896, 50.10228785822698, 52.94427768605934, 70.76878813393377],
-      "frequencies_intact_hz": [6.204220447797016, 7.581152559862441, 11.974052681867809,
-      24.207287992429055, 26.439416379230337, 37.282657697900234, 53.57950609242362,
-      56.64280209658122, 76.96395987237071], "omega_damaged_rad_s": [36.52149556414819,
-      47.50014659782549, 70.12520516646397, 140.7710771255494, 154.67656678955265,
-      234.24996867090968, 314.8019589268939, 332.65870765628404, 444.65340981003766],
-      "omega_intact_rad_s": [38.98226676010136, 47.6337863756146, 75.23519187810614,
-      152.09887624069506, 166.12375252438335, 234.25384706005266, 336.64996544585523,
-      355.8972218907202, 483.5788218524389], "bridge_length": 60.0, "supports": [0.0,
-      20.0, 40.0, 60.0], "vehicles": [{"id": "sdof1", "speed": 20.0, "entry_time":
-      0.0, "direction": 1, "lane_offset": 0.0, "approach_length": 0.0, "type": "sdof",
-      "mass": 5750.0, "k": 1595000.0, "c": 0.0, "axle_mass": 0.0, "k_tyre": null,
-      "c_tyre": 0.0}], "sensors": [{"id": "span1_disp", "type": "displacement", "rate_hz":
-      200.0, "x": 10.0, "vehicle": null, "channels": ["value"], "noise_variance":
-      [0.0]}, {"id": "span2_disp", "type": "displacement", "rate_hz": 200.0, "x":
-      30.0, "vehicle": null, "channels": ["value"], "noise_variance": [0.0]}, {"id":
-      "span1_accel", "type": "accelerometer", "rate_hz": 200.0, "x": 10.0, "vehicle":
-      null, "channels": ["value"], "noise_variance": [0.0]}, {"id": "span2_accel",
-      "type": "accelerometer", "rate_hz": 200.0, "x": 30.0, "vehicle": null, "channels":
-      ["value"], "noise_variance": [0.0]}, {"id": "span1_strain", "type": "strain_gauge",
-      "rate_hz": 200.0, "x": 10.0, "vehicle": null, "channels": ["value"], "noise_variance":
-      [0.0]}, {"id": "span2_strain", "type": "strain_gauge", "rate_hz": 200.0, "x":
-      30.0, "vehicle": null, "channels": ["value"], "noise_variance": [0.0]}, {"id":
-      "sdof1_imu", "type": "body_accelerometer", "rate_hz": 200.0, "x": null, "vehicle":
-      "sdof1", "channels": ["a_z", "roll_rate", "pitch_rate"], "noise_variance": [0.0,
-      0.0, 0.0]}], "seed": 0, "road_seed": 0, "sim_epoch": 1.0, "dt": 0.0005, "duration":
-      3.5, "solver_backend": "numba", "warnings": [], "derived": {"bridge_length":
+      7.559883128633603, 11.160773037576059, 22.404412768901626, 24.617540185041, 37.282040433096896,
+      50.10228785822698, 52.94427768605934, 70.76878813393377], "frequencies_intact_hz":
+      [6.204220447797016, 7.581152559862441, 11.974052681867809, 24.207287992429055,
+      26.439416379230337, 37.282657697900234, 53.57950609242362, 56.64280209658122,
+      76.96395987237071], "omega_damaged_rad_s": [36.52149556414819, 47.50014659782549,
+      70.12520516646397, 140.7710771255494, 154.67656678955265, 234.24996867090968,
+      314.8019589268939, 332.65870765628404, 444.65340981003766], "omega_intact_rad_s":
+      [38.98226676010136, 47.6337863756146, 75.23519187810614, 152.09887624069506, 166.12375252438335,
+      234.25384706005266, 336.64996544585523, 355.8972218907202, 483.5788218524389],
+      "bridge_length": 60.0, "supports": [0.0, 20.0, 40.0, 60.0], "vehicles": [{"id":
+      "sdof1", "speed": 20.0, "entry_time": 0.0, "direction": 1, "lane_offset": 0.0,
+      "approach_length": 0.0, "type": "sdof", "mass": 5750.0, "k": 1595000.0, "c": 0.0,
+      "axle_mass": 0.0, "k_tyre": null, "c_tyre": 0.0}], "sensors": [{"id": "span1_disp",
+      "type": "displacement", "rate_hz": 200.0, "x": 10.0, "vehicle": null, "channels":
+      ["value"], "noise_variance": [0.0]}, {"id": "span2_disp", "type": "displacement",
+      "rate_hz": 200.0, "x": 30.0, "vehicle": null, "channels": ["value"], "noise_variance":
+      [0.0]}, {"id": "span1_accel", "type": "accelerometer", "rate_hz": 200.0, "x":
+      10.0, "vehicle": null, "channels": ["value"], "noise_variance": [0.0]}, {"id":
+      "span2_accel", "type": "accelerometer", "rate_hz": 200.0, "x": 30.0, "vehicle":
+      null, "channels": ["value"], "noise_variance": [0.0]}, {"id": "span1_strain",
+      "type": "strain_gauge", "rate_hz": 200.0, "x": 10.0, "vehicle": null, "channels":
+      ["value"], "noise_variance": [0.0]}, {"id": "span2_strain", "type": "strain_gauge",
+      "rate_hz": 200.0, "x": 30.0, "vehicle": null, "channels": ["value"], "noise_variance":
+      [0.0]}, {"id": "sdof1_imu", "type": "body_accelerometer", "rate_hz": 200.0, "x":
+      null, "vehicle": "sdof1", "channels": ["a_z", "roll_rate", "pitch_rate"], "noise_variance":
+      [0.0, 0.0, 0.0]}], "seed": 0, "road_seed": 0, "sim_epoch": 1.0, "dt": 0.0005,
+      "duration": 3.5, "solver_backend": "numba", "warnings": [], "derived": {"bridge_length":
       60.0, "bridge_mass": 60000.0, "solver_rate": 2000.0, "duration": 3.5, "n_steps":
       7000, "road_seed": 0, "vehicles": {"sdof1": {"start_x": 0.0, "deck_entry_time":
       0.0, "exit_time": 3.0}}, "sensors": {"span1_disp": {"decimation": 10}, "span2_disp":
       {"decimation": 10}, "span1_accel": {"decimation": 10}, "span2_accel": {"decimation":
-      10}, "span1_strain": {"decimation": 10}, "span2_strain": {"decimation": 10},
-      "sdof1_imu": {"decimation": 10}}}, "scenario": {"version": 1, "name": "paper-ex2-3cracks",
-      "description": "Paper example 2: three 20 m spans, stepped EI (central span
-      2x), SDOF vehicle at 20 m/s, three cracks 0.5 m deep at L/4, L/2, 3L/4", "seed":
-      0, "bridge": {"pieces": [{"type": "direct", "length": 20.0, "EI": 1960000000.0,
-      "mass": 1000.0, "height": 1.0, "c_bottom": null}, {"type": "direct", "length":
-      20.0, "EI": 3920000000.0, "mass": 1000.0, "height": 1.0, "c_bottom": null},
-      {"type": "direct", "length": 20.0, "EI": 1960000000.0, "mass": 1000.0, "height":
-      1.0, "c_bottom": null}], "supports": [{"type": "pinned", "x": 0.0, "k": null,
-      "k_rot": null}, {"type": "pinned", "x": 20.0, "k": null, "k_rot": null}, {"type":
-      "pinned", "x": 40.0, "k": null, "k_rot": null}, {"type": "pinned", "x": 60.0,
-      "k": null, "k_rot": null}], "damping": 0.0, "n_modes": 9, "modal_method": "exact",
-      "fe": {"elements_per_piece": 4, "max_element_length": 0.5}}, "cracks": [{"x":
-      15.0, "depth": 0.5, "flexibility": null}, {"x": 30.0, "depth": 0.5, "flexibility":
-      null}, {"x": 45.0, "depth": 0.5, "flexibility": null}], "crack_variant": "paper",
-      "vehicles": [{"type": "sdof", "id": "sdof1", "speed": 20.0, "entry_time": 0.0,
-      "direction": 1, "lane_offset": 0.0, "approach_length": 0.0, "mass": 5750.0,
-      "k": 1595000.0, "c": 0.0, "axle_mass": 0.0, "k_tyre": null, "c_tyre": 0.0}],
-      "road": {"type": "smooth"}, "solver": {"dt": 0.0005, "duration": {"after_last_vehicle":
-      0.5}, "beta": 0.25, "gamma": 0.5}, "sensors": [{"type": "displacement", "id":
-      "span1_disp", "rate": 200.0, "noise": null, "bias": 0.0, "adc": null, "anti_alias":
-      true, "x": 10.0, "y": 0.0}, {"type": "displacement", "id": "span2_disp", "rate":
-      200.0, "noise": null, "bias": 0.0, "adc": null, "anti_alias": true, "x": 30.0,
-      "y": 0.0}, {"type": "accelerometer", "id": "span1_accel", "rate": 200.0, "noise":
-      null, "bias": 0.0, "adc": null, "anti_alias": true, "x": 10.0, "y": 0.0}, {"type":
-      "accelerometer", "id": "span2_accel", "rate": 200.0, "noise": null, "bias":
-      0.0, "adc": null, "anti_alias": true, "x": 30.0, "y": 0.0}, {"type": "strain_gauge",
-      "id": "span1_strain", "rate": 200.0, "noise": null, "bias": 0.0, "adc": null,
-      "anti_alias": true, "x": 10.0, "y": 0.0}, {"type": "strain_gauge", "id": "span2_strain",
-      "rate": 200.0, "noise": null, "bias": 0.0, "adc": null, "anti_alias": true,
-      "x": 30.0, "y": 0.0}, {"type": "body_accelerometer", "id": "sdof1_imu", "rate":
-      200.0, "noise": null, "bias": 0.0, "adc": null, "anti_alias": true, "vehicle":
-      "sdof1", "dx": 0.0, "dy": 0.0}], "output": {"epoch": 1.0, "clock_rate": 100.0,
-      "marker_rate": 25.0}}}'
-    vbi_ros.scenario: '{"version": 1, "name": "paper-ex2-3cracks", "description":
-      "Paper example 2: three 20 m spans, stepped EI (central span 2x), SDOF vehicle
-      at 20 m/s, three cracks 0.5 m deep at L/4, L/2, 3L/4", "seed": 0, "bridge":
-      {"pieces": [{"type": "direct", "length": 20.0, "EI": 1960000000.0, "mass": 1000.0,
-      "height": 1.0, "c_bottom": null}, {"type": "direct", "length": 20.0, "EI": 3920000000.0,
-      "mass": 1000.0, "height": 1.0, "c_bottom": null}, {"type": "direct", "length":
-      20.0, "EI": 1960000000.0, "mass": 1000.0, "height": 1.0, "c_bottom": null}],
-      "supports": [{"type": "pinned", "x": 0.0, "k": null, "k_rot": null}, {"type":
+      10}, "span1_strain": {"decimation": 10}, "span2_strain": {"decimation": 10}, "sdof1_imu":
+      {"decimation": 10}}}, "scenario": {"version": 1, "name": "paper-ex2-3cracks",
+      "description": "Paper example 2: three 20 m spans, stepped EI (central span 2x),
+      SDOF vehicle at 20 m/s, three cracks 0.5 m deep at L/4, L/2, 3L/4", "seed": 0,
+      "bridge": {"pieces": [{"type": "direct", "length": 20.0, "EI": 1960000000.0, "mass":
+      1000.0, "height": 1.0, "c_bottom": null}, {"type": "direct", "length": 20.0, "EI":
+      3920000000.0, "mass": 1000.0, "height": 1.0, "c_bottom": null}, {"type": "direct",
+      "length": 20.0, "EI": 1960000000.0, "mass": 1000.0, "height": 1.0, "c_bottom":
+      null}], "supports": [{"type": "pinned", "x": 0.0, "k": null, "k_rot": null}, {"type":
       "pinned", "x": 20.0, "k": null, "k_rot": null}, {"type": "pinned", "x": 40.0,
-      "k": null, "k_rot": null}, {"type": "pinned", "x": 60.0, "k": null, "k_rot":
-      null}], "damping": 0.0, "n_modes": 9, "modal_method": "exact", "fe": {"elements_per_piece":
+      "k": null, "k_rot": null}, {"type": "pinned", "x": 60.0, "k": null, "k_rot": null}],
+      "damping": 0.0, "n_modes": 9, "modal_method": "exact", "fe": {"elements_per_piece":
       4, "max_element_length": 0.5}}, "cracks": [{"x": 15.0, "depth": 0.5, "flexibility":
-      null}, {"x": 30.0, "depth": 0.5, "flexibility": null}, {"x": 45.0, "depth":
-      0.5, "flexibility": null}], "crack_variant": "paper", "vehicles": [{"type":
-      "sdof", "id": "sdof1", "speed": 20.0, "entry_time": 0.0, "direction": 1, "lane_offset":
+      null}, {"x": 30.0, "depth": 0.5, "flexibility": null}, {"x": 45.0, "depth": 0.5,
+      "flexibility": null}], "crack_variant": "paper", "vehicles": [{"type": "sdof",
+      "id": "sdof1", "speed": 20.0, "entry_time": 0.0, "direction": 1, "lane_offset":
       0.0, "approach_length": 0.0, "mass": 5750.0, "k": 1595000.0, "c": 0.0, "axle_mass":
-      0.0, "k_tyre": null, "c_tyre": 0.0}], "road": {"type": "smooth"}, "solver":
-      {"dt": 0.0005, "duration": {"after_last_vehicle": 0.5}, "beta": 0.25, "gamma":
-      0.5}, "sensors": [{"type": "displacement", "id": "span1_disp", "rate": 200.0,
-      "noise": null, "bias": 0.0, "adc": null, "anti_alias": true, "x": 10.0, "y":
-      0.0}, {"type": "displacement", "id": "span2_disp", "rate": 200.0, "noise": null,
-      "bias": 0.0, "adc": null, "anti_alias": true, "x": 30.0, "y": 0.0}, {"type":
-      "accelerometer", "id": "span1_accel", "rate": 200.0, "noise": null, "bias":
-      0.0, "adc": null, "anti_alias": true, "x": 10.0, "y": 0.0}, {"type": "accelerometer",
-      "id": "span2_accel", "rate": 200.0, "noise": null, "bias": 0.0, "adc": null,
-      "anti_alias": true, "x": 30.0, "y": 0.0}, {"type": "strain_gauge", "id": "span1_strain",
-      "rate": 200.0, "noise": null, "bias": 0.0, "adc": null, "anti_alias": true,
-      "x": 10.0, "y": 0.0}, {"type": "strain_gauge", "id": "span2_strain", "rate":
+      0.0, "k_tyre": null, "c_tyre": 0.0}], "road": {"type": "smooth"}, "solver": {"dt":
+      0.0005, "duration": {"after_last_vehicle": 0.5}, "beta": 0.25, "gamma": 0.5},
+      "sensors": [{"type": "displacement", "id": "span1_disp", "rate": 200.0, "noise":
+      null, "bias": 0.0, "adc": null, "anti_alias": true, "x": 10.0, "y": 0.0}, {"type":
+      "displacement", "id": "span2_disp", "rate": 200.0, "noise": null, "bias": 0.0,
+      "adc": null, "anti_alias": true, "x": 30.0, "y": 0.0}, {"type": "accelerometer",
+      "id": "span1_accel", "rate": 200.0, "noise": null, "bias": 0.0, "adc": null, "anti_alias":
+      true, "x": 10.0, "y": 0.0}, {"type": "accelerometer", "id": "span2_accel", "rate":
       200.0, "noise": null, "bias": 0.0, "adc": null, "anti_alias": true, "x": 30.0,
-      "y": 0.0}, {"type": "body_accelerometer", "id": "sdof1_imu", "rate": 200.0,
-      "noise": null, "bias": 0.0, "adc": null, "anti_alias": true, "vehicle": "sdof1",
-      "dx": 0.0, "dy": 0.0}], "output": {"epoch": 1.0, "clock_rate": 100.0, "marker_rate":
-      25.0}}'
+      "y": 0.0}, {"type": "strain_gauge", "id": "span1_strain", "rate": 200.0, "noise":
+      null, "bias": 0.0, "adc": null, "anti_alias": true, "x": 10.0, "y": 0.0}, {"type":
+      "strain_gauge", "id": "span2_strain", "rate": 200.0, "noise": null, "bias": 0.0,
+      "adc": null, "anti_alias": true, "x": 30.0, "y": 0.0}, {"type": "body_accelerometer",
+      "id": "sdof1_imu", "rate": 200.0, "noise": null, "bias": 0.0, "adc": null, "anti_alias":
+      true, "vehicle": "sdof1", "dx": 0.0, "dy": 0.0}], "output": {"epoch": 1.0, "clock_rate":
+      100.0, "marker_rate": 25.0}}}'
+    vbi_ros.scenario: '{"version": 1, "name": "paper-ex2-3cracks", "description": "Paper
+      example 2: three 20 m spans, stepped EI (central span 2x), SDOF vehicle at 20
+      m/s, three cracks 0.5 m deep at L/4, L/2, 3L/4", "seed": 0, "bridge": {"pieces":
+      [{"type": "direct", "length": 20.0, "EI": 1960000000.0, "mass": 1000.0, "height":
+      1.0, "c_bottom": null}, {"type": "direct", "length": 20.0, "EI": 3920000000.0,
+      "mass": 1000.0, "height": 1.0, "c_bottom": null}, {"type": "direct", "length":
+      20.0, "EI": 1960000000.0, "mass": 1000.0, "height": 1.0, "c_bottom": null}], "supports":
+      [{"type": "pinned", "x": 0.0, "k": null, "k_rot": null}, {"type": "pinned", "x":
+      20.0, "k": null, "k_rot": null}, {"type": "pinned", "x": 40.0, "k": null, "k_rot":
+      null}, {"type": "pinned", "x": 60.0, "k": null, "k_rot": null}], "damping": 0.0,
+      "n_modes": 9, "modal_method": "exact", "fe": {"elements_per_piece": 4, "max_element_length":
+      0.5}}, "cracks": [{"x": 15.0, "depth": 0.5, "flexibility": null}, {"x": 30.0,
+      "depth": 0.5, "flexibility": null}, {"x": 45.0, "depth": 0.5, "flexibility": null}],
+      "crack_variant": "paper", "vehicles": [{"type": "sdof", "id": "sdof1", "speed":
+      20.0, "entry_time": 0.0, "direction": 1, "lane_offset": 0.0, "approach_length":
+      0.0, "mass": 5750.0, "k": 1595000.0, "c": 0.0, "axle_mass": 0.0, "k_tyre": null,
+      "c_tyre": 0.0}], "road": {"type": "smooth"}, "solver": {"dt": 0.0005, "duration":
+      {"after_last_vehicle": 0.5}, "beta": 0.25, "gamma": 0.5}, "sensors": [{"type":
+      "displacement", "id": "span1_disp", "rate": 200.0, "noise": null, "bias": 0.0,
+      "adc": null, "anti_alias": true, "x": 10.0, "y": 0.0}, {"type": "displacement",
+      "id": "span2_disp", "rate": 200.0, "noise": null, "bias": 0.0, "adc": null, "anti_alias":
+      true, "x": 30.0, "y": 0.0}, {"type": "accelerometer", "id": "span1_accel", "rate":
+      200.0, "noise": null, "bias": 0.0, "adc": null, "anti_alias": true, "x": 10.0,
+      "y": 0.0}, {"type": "accelerometer", "id": "span2_accel", "rate": 200.0, "noise":
+      null, "bias": 0.0, "adc": null, "anti_alias": true, "x": 30.0, "y": 0.0}, {"type":
+      "strain_gauge", "id": "span1_strain", "rate": 200.0, "noise": null, "bias": 0.0,
+      "adc": null, "anti_alias": true, "x": 10.0, "y": 0.0}, {"type": "strain_gauge",
+      "id": "span2_strain", "rate": 200.0, "noise": null, "bias": 0.0, "adc": null,
+      "anti_alias": true, "x": 30.0, "y": 0.0}, {"type": "body_accelerometer", "id":
+      "sdof1_imu", "rate": 200.0, "noise": null, "bias": 0.0, "adc": null, "anti_alias":
+      true, "vehicle": "sdof1", "dx": 0.0, "dy": 0.0}], "output": {"epoch": 1.0, "clock_rate":
+      100.0, "marker_rate": 25.0}}'
   ros_distro: jazzy

@@ -330,125 +330,123 @@ rosbag2_bagfile_information:
     vbi_ros.version: 0.1.0
     vbi_ros.contract_version: '1'
     vbi_ros.sim_epoch: '1.0'
-    vbi_ros.ground_truth: '{"scenario_name": "paper-ex3-intact", "damaged": false,
-      "cracks": [], "crack_variant": "paper", "frequencies_damaged_hz": [2.7407817363466154,
-      4.807041525871097, 6.4449956522129055, 10.762788746443919, 16.57116670729094,
-      18.858495683839138, 23.217325254162848, 33.668311719980665, 38.83780905631626],
-      "frequencies_intact_hz": [2.7407817363466154, 4.807041525871097, 6.4449956522129055,
-      10.762788746443919, 16.57116670729094, 18.858495683839138, 23.217325254162848,
-      33.668311719980665, 38.83780905631626], "omega_damaged_rad_s": [17.220839535999207,
-      30.203532686355413, 40.495101986820444, 67.62459611593422, 104.11971117807396,
-      118.49142299620772, 145.87875690896556, 211.54424151652478, 244.02515122569258],
-      "omega_intact_rad_s": [17.220839535999207, 30.203532686355413, 40.495101986820444,
-      67.62459611593422, 104.11971117807396, 118.49142299620772, 145.87875690896556,
-      211.54424151652478, 244.02515122569258], "bridge_length": 120.0, "supports":
-      [0.0, 35.0, 85.0, 120.0], "vehicles": [{"id": "truck1", "speed": 20.0, "entry_time":
-      0.0, "direction": 1, "lane_offset": 0.0, "approach_length": 0.0, "type": "truck7dof",
-      "body_mass": 24808.0, "pitch_inertia": 172160.0, "roll_inertia": 31496.0, "front_axle_mass":
+    vbi_ros.ground_truth: '{"scenario_name": "paper-ex3-intact", "damaged": false, "cracks":
+      [], "crack_variant": "paper", "frequencies_damaged_hz": [2.7407817363466154, 4.807041525871097,
+      6.4449956522129055, 10.762788746443919, 16.57116670729094, 18.858495683839138,
+      23.217325254162848, 33.668311719980665, 38.83780905631626], "frequencies_intact_hz":
+      [2.7407817363466154, 4.807041525871097, 6.4449956522129055, 10.762788746443919,
+      16.57116670729094, 18.858495683839138, 23.217325254162848, 33.668311719980665,
+      38.83780905631626], "omega_damaged_rad_s": [17.220839535999207, 30.203532686355413,
+      40.495101986820444, 67.62459611593422, 104.11971117807396, 118.49142299620772,
+      145.87875690896556, 211.54424151652478, 244.02515122569258], "omega_intact_rad_s":
+      [17.220839535999207, 30.203532686355413, 40.495101986820444, 67.62459611593422,
+      104.11971117807396, 118.49142299620772, 145.87875690896556, 211.54424151652478,
+      244.02515122569258], "bridge_length": 120.0, "supports": [0.0, 35.0, 85.0, 120.0],
+      "vehicles": [{"id": "truck1", "speed": 20.0, "entry_time": 0.0, "direction": 1,
+      "lane_offset": 0.0, "approach_length": 0.0, "type": "truck7dof", "body_mass":
+      24808.0, "pitch_inertia": 172160.0, "roll_inertia": 31496.0, "front_axle_mass":
       724.0, "rear_axle_mass": 800.0, "front_axle_roll_inertia": 764.544, "rear_axle_roll_inertia":
       844.8, "k_susp_front": 242604.0, "c_susp_front": 2190.0, "k_susp_rear": 1903172.0,
       "c_susp_rear": 7982.0, "k_tyre_front": 1972900.0, "c_tyre_front": 0.0, "k_tyre_rear":
       4735000.0, "c_tyre_rear": 0.0, "tyre_stiffness_per": "axle", "l_front": 3.73,
-      "l_rear": 1.12, "track_front": 2.4, "track_rear": 2.4}], "sensors": [{"id":
-      "span1_disp", "type": "displacement", "rate_hz": 200.0, "x": 17.5, "vehicle":
-      null, "channels": ["value"], "noise_variance": [0.0]}, {"id": "span2_disp",
-      "type": "displacement", "rate_hz": 200.0, "x": 60.0, "vehicle": null, "channels":
-      ["value"], "noise_variance": [0.0]}, {"id": "span1_accel", "type": "accelerometer",
-      "rate_hz": 200.0, "x": 17.5, "vehicle": null, "channels": ["value"], "noise_variance":
-      [0.0]}, {"id": "span2_accel", "type": "accelerometer", "rate_hz": 200.0, "x":
-      60.0, "vehicle": null, "channels": ["value"], "noise_variance": [0.0]}, {"id":
-      "span1_strain", "type": "strain_gauge", "rate_hz": 200.0, "x": 17.5, "vehicle":
-      null, "channels": ["value"], "noise_variance": [0.0]}, {"id": "span2_strain",
-      "type": "strain_gauge", "rate_hz": 200.0, "x": 60.0, "vehicle": null, "channels":
-      ["value"], "noise_variance": [0.0]}, {"id": "truck1_imu", "type": "body_accelerometer",
-      "rate_hz": 100.0, "x": null, "vehicle": "truck1", "channels": ["a_z", "roll_rate",
-      "pitch_rate"], "noise_variance": [0.0, 0.0, 0.0]}, {"id": "truck1_contact",
-      "type": "contact_force", "rate_hz": 100.0, "x": null, "vehicle": "truck1", "channels":
-      ["front_left", "front_right", "rear_left", "rear_right"], "noise_variance":
-      [0.0, 0.0, 0.0, 0.0]}], "seed": 0, "road_seed": 0, "sim_epoch": 1.0, "dt": 0.001,
-      "duration": 6.742500000000001, "solver_backend": "numba", "warnings": [], "derived":
-      {"bridge_length": 120.0, "bridge_mass": 6840000.0, "solver_rate": 1000.0, "duration":
-      6.742500000000001, "n_steps": 6743, "road_seed": 0, "vehicles": {"truck1": {"start_x":
-      -3.73, "deck_entry_time": 0.0, "exit_time": 6.242500000000001}}, "sensors":
-      {"span1_disp": {"decimation": 5}, "span2_disp": {"decimation": 5}, "span1_accel":
-      {"decimation": 5}, "span2_accel": {"decimation": 5}, "span1_strain": {"decimation":
-      5}, "span2_strain": {"decimation": 5}, "truck1_imu": {"decimation": 10}, "truck1_contact":
-      {"decimation": 10}}}, "scenario": {"version": 1, "name": "paper-ex3-intact",
-      "description": "Paper example 3: three-span haunched concrete bridge (spans
-      35/50/35 m assumed), 7-DOF truck at 20 m/s, intact", "seed": 0, "bridge": {"pieces":
-      [{"type": "haunch", "length": 35.0, "E": 30000000000.0, "rho": 2400.0, "b":
-      7.5, "h_start": 2.0, "h_end": 4.5}, {"type": "haunch", "length": 25.0, "E":
-      30000000000.0, "rho": 2400.0, "b": 7.5, "h_start": 4.5, "h_end": 2.0}, {"type":
-      "haunch", "length": 25.0, "E": 30000000000.0, "rho": 2400.0, "b": 7.5, "h_start":
-      2.0, "h_end": 4.5}, {"type": "haunch", "length": 35.0, "E": 30000000000.0, "rho":
-      2400.0, "b": 7.5, "h_start": 4.5, "h_end": 2.0}], "supports": [{"type": "pinned",
-      "x": 0.0, "k": null, "k_rot": null}, {"type": "pinned", "x": 35.0, "k": null,
-      "k_rot": null}, {"type": "pinned", "x": 85.0, "k": null, "k_rot": null}, {"type":
-      "pinned", "x": 120.0, "k": null, "k_rot": null}], "damping": 0.0, "n_modes":
-      9, "modal_method": "exact", "fe": {"elements_per_piece": 4, "max_element_length":
-      0.5}}, "cracks": [], "crack_variant": "paper", "vehicles": [{"type": "truck7dof",
-      "id": "truck1", "speed": 20.0, "entry_time": 0.0, "direction": 1, "lane_offset":
-      0.0, "approach_length": 0.0, "body_mass": 24808.0, "pitch_inertia": 172160.0,
-      "roll_inertia": 31496.0, "front_axle_mass": 724.0, "rear_axle_mass": 800.0,
-      "front_axle_roll_inertia": 764.544, "rear_axle_roll_inertia": 844.8, "k_susp_front":
+      "l_rear": 1.12, "track_front": 2.4, "track_rear": 2.4}], "sensors": [{"id": "span1_disp",
+      "type": "displacement", "rate_hz": 200.0, "x": 17.5, "vehicle": null, "channels":
+      ["value"], "noise_variance": [0.0]}, {"id": "span2_disp", "type": "displacement",
+      "rate_hz": 200.0, "x": 60.0, "vehicle": null, "channels": ["value"], "noise_variance":
+      [0.0]}, {"id": "span1_accel", "type": "accelerometer", "rate_hz": 200.0, "x":
+      17.5, "vehicle": null, "channels": ["value"], "noise_variance": [0.0]}, {"id":
+      "span2_accel", "type": "accelerometer", "rate_hz": 200.0, "x": 60.0, "vehicle":
+      null, "channels": ["value"], "noise_variance": [0.0]}, {"id": "span1_strain",
+      "type": "strain_gauge", "rate_hz": 200.0, "x": 17.5, "vehicle": null, "channels":
+      ["value"], "noise_variance": [0.0]}, {"id": "span2_strain", "type": "strain_gauge",
+      "rate_hz": 200.0, "x": 60.0, "vehicle": null, "channels": ["value"], "noise_variance":
+      [0.0]}, {"id": "truck1_imu", "type": "body_accelerometer", "rate_hz": 100.0, "x":
+      null, "vehicle": "truck1", "channels": ["a_z", "roll_rate", "pitch_rate"], "noise_variance":
+      [0.0, 0.0, 0.0]}, {"id": "truck1_contact", "type": "contact_force", "rate_hz":
+      100.0, "x": null, "vehicle": "truck1", "channels": ["front_left", "front_right",
+      "rear_left", "rear_right"], "noise_variance": [0.0, 0.0, 0.0, 0.0]}], "seed":
+      0, "road_seed": 0, "sim_epoch": 1.0, "dt": 0.001, "duration": 6.742500000000001,
+      "solver_backend": "numba", "warnings": [], "derived": {"bridge_length": 120.0,
+      "bridge_mass": 6840000.0, "solver_rate": 1000.0, "duration": 6.742500000000001,
+      "n_steps": 6743, "road_seed": 0, "vehicles": {"truck1": {"start_x": -3.73, "deck_entry_time":
+      0.0, "exit_time": 6.242500000000001}}, "sensors": {"span1_disp": {"decimation":
+      5}, "span2_disp": {"decimation": 5}, "span1_accel": {"decimation": 5}, "span2_accel":
+      {"decimation": 5}, "span1_strain": {"decimation": 5}, "span2_strain": {"decimation":
+      5}, "truck1_imu": {"decimation": 10}, "truck1_contact": {"decimation": 10}}},
+      "scenario": {"version": 1, "name": "paper-ex3-intact", "description": "Paper example
+      3: three-span haunched concrete bridge (spans 35/50/35 m assumed), 7-DOF truck
+      at 20 m/s, intact", "seed": 0, "bridge": {"pieces": [{"type": "haunch", "length":
+      35.0, "E": 30000000000.0, "rho": 2400.0, "b": 7.5, "h_start": 2.0, "h_end": 4.5},
+      {"type": "haunch", "length": 25.0, "E": 30000000000.0, "rho": 2400.0, "b": 7.5,
+      "h_start": 4.5, "h_end": 2.0}, {"type": "haunch", "length": 25.0, "E": 30000000000.0,
+      "rho": 2400.0, "b": 7.5, "h_start": 2.0, "h_end": 4.5}, {"type": "haunch", "length":
+      35.0, "E": 30000000000.0, "rho": 2400.0, "b": 7.5, "h_start": 4.5, "h_end": 2.0}],
+      "supports": [{"type": "pinned", "x": 0.0, "k": null, "k_rot": null}, {"type":
+      "pinned", "x": 35.0, "k": null, "k_rot": null}, {"type": "pinned", "x": 85.0,
+      "k": null, "k_rot": null}, {"type": "pinned", "x": 120.0, "k": null, "k_rot":
+      null}], "damping": 0.0, "n_modes": 9, "modal_method": "exact", "fe": {"elements_per_piece":
+      4, "max_element_length": 0.5}}, "cracks": [], "crack_variant": "paper", "vehicles":
+      [{"type": "truck7dof", "id": "truck1", "speed": 20.0, "entry_time": 0.0, "direction":
+      1, "lane_offset": 0.0, "approach_length": 0.0, "body_mass": 24808.0, "pitch_inertia":
+      172160.0, "roll_inertia": 31496.0, "front_axle_mass": 724.0, "rear_axle_mass":
+      800.0, "front_axle_roll_inertia": 764.544, "rear_axle_roll_inertia": 844.8, "k_susp_front":
       242604.0, "c_susp_front": 2190.0, "k_susp_rear": 1903172.0, "c_susp_rear": 7982.0,
       "k_tyre_front": 1972900.0, "c_tyre_front": 0.0, "k_tyre_rear": 4735000.0, "c_tyre_rear":
       0.0, "tyre_stiffness_per": "axle", "l_front": 3.73, "l_rear": 1.12, "track_front":
       2.4, "track_rear": 2.4}], "road": {"type": "smooth"}, "solver": {"dt": 0.001,
       "duration": {"after_last_vehicle": 0.5}, "beta": 0.25, "gamma": 0.5}, "sensors":
-      [{"type": "displacement", "id": "span1_disp", "rate": 200.0, "noise": null,
-      "bias": 0.0, "adc": null, "anti_alias": true, "x": 17.5, "y": 0.0}, {"type":
-      "displacement", "id": "span2_disp", "rate": 200.0, "noise": null, "bias": 0.0,
-      "adc": null, "anti_alias": true, "x": 60.0, "y": 0.0}, {"type": "accelerometer",
-      "id": "span1_accel", "rate": 200.0, "noise": null, "bias": 0.0, "adc": null,
-      "anti_alias": true, "x": 17.5, "y": 0.0}, {"type": "accelerometer", "id": "span2_accel",
-      "rate": 200.0, "noise": null, "bias": 0.0, "adc": null, "anti_alias": true,
-      "x": 60.0, "y": 0.0}, {"type": "strain_gauge", "id": "span1_strain", "rate":
+      [{"type": "displacement", "id": "span1_disp", "rate": 200.0, "noise": null, "bias":
+      0.0, "adc": null, "anti_alias": true, "x": 17.5, "y": 0.0}, {"type": "displacement",
+      "id": "span2_disp", "rate": 200.0, "noise": null, "bias": 0.0, "adc": null, "anti_alias":
+      true, "x": 60.0, "y": 0.0}, {"type": "accelerometer", "id": "span1_accel", "rate":
       200.0, "noise": null, "bias": 0.0, "adc": null, "anti_alias": true, "x": 17.5,
-      "y": 0.0}, {"type": "strain_gauge", "id": "span2_strain", "rate": 200.0, "noise":
+      "y": 0.0}, {"type": "accelerometer", "id": "span2_accel", "rate": 200.0, "noise":
       null, "bias": 0.0, "adc": null, "anti_alias": true, "x": 60.0, "y": 0.0}, {"type":
-      "body_accelerometer", "id": "truck1_imu", "rate": 100.0, "noise": null, "bias":
-      0.0, "adc": null, "anti_alias": true, "vehicle": "truck1", "dx": 0.0, "dy":
-      0.0}, {"type": "contact_force", "id": "truck1_contact", "rate": 100.0, "noise":
-      null, "bias": 0.0, "adc": null, "anti_alias": true, "vehicle": "truck1"}], "output":
-      {"epoch": 1.0, "clock_rate": 100.0, "marker_rate": 25.0}}}'
+      "strain_gauge", "id": "span1_strain", "rate": 200.0, "noise": null, "bias": 0.0,
+      "adc": null, "anti_alias": true, "x": 17.5, "y": 0.0}, {"type": "strain_gauge",
+      "id": "span2_strain", "rate": 200.0, "noise": null, "bias": 0.0, "adc": null,
+      "anti_alias": true, "x": 60.0, "y": 0.0}, {"type": "body_accelerometer", "id":
+      "truck1_imu", "rate": 100.0, "noise": null, "bias": 0.0, "adc": null, "anti_alias":
+      true, "vehicle": "truck1", "dx": 0.0, "dy": 0.0}, {"type": "contact_force", "id":
+      "truck1_contact", "rate": 100.0, "noise": null, "bias": 0.0, "adc": null, "anti_alias":
+      true, "vehicle": "truck1"}], "output": {"epoch": 1.0, "clock_rate": 100.0, "marker_rate":
+      25.0}}}'
     vbi_ros.scenario: '{"version": 1, "name": "paper-ex3-intact", "description": "Paper
       example 3: three-span haunched concrete bridge (spans 35/50/35 m assumed), 7-DOF
       truck at 20 m/s, intact", "seed": 0, "bridge": {"pieces": [{"type": "haunch",
-      "length": 35.0, "E": 30000000000.0, "rho": 2400.0, "b": 7.5, "h_start": 2.0,
-      "h_end": 4.5}, {"type": "haunch", "length": 25.0, "E": 30000000000.0, "rho":
-      2400.0, "b": 7.5, "h_start": 4.5, "h_end": 2.0}, {"type": "haunch", "length":
-      25.0, "E": 30000000000.0, "rho": 2400.0, "b": 7.5, "h_start": 2.0, "h_end":
-      4.5}, {"type": "haunch", "length": 35.0, "E": 30000000000.0, "rho": 2400.0,
-      "b": 7.5, "h_start": 4.5, "h_end": 2.0}], "supports": [{"type": "pinned", "x":
-      0.0, "k": null, "k_rot": null}, {"type": "pinned", "x": 35.0, "k": null, "k_rot":
-      null}, {"type": "pinned", "x": 85.0, "k": null, "k_rot": null}, {"type": "pinned",
-      "x": 120.0, "k": null, "k_rot": null}], "damping": 0.0, "n_modes": 9, "modal_method":
-      "exact", "fe": {"elements_per_piece": 4, "max_element_length": 0.5}}, "cracks":
-      [], "crack_variant": "paper", "vehicles": [{"type": "truck7dof", "id": "truck1",
-      "speed": 20.0, "entry_time": 0.0, "direction": 1, "lane_offset": 0.0, "approach_length":
-      0.0, "body_mass": 24808.0, "pitch_inertia": 172160.0, "roll_inertia": 31496.0,
-      "front_axle_mass": 724.0, "rear_axle_mass": 800.0, "front_axle_roll_inertia":
-      764.544, "rear_axle_roll_inertia": 844.8, "k_susp_front": 242604.0, "c_susp_front":
-      2190.0, "k_susp_rear": 1903172.0, "c_susp_rear": 7982.0, "k_tyre_front": 1972900.0,
-      "c_tyre_front": 0.0, "k_tyre_rear": 4735000.0, "c_tyre_rear": 0.0, "tyre_stiffness_per":
-      "axle", "l_front": 3.73, "l_rear": 1.12, "track_front": 2.4, "track_rear": 2.4}],
-      "road": {"type": "smooth"}, "solver": {"dt": 0.001, "duration": {"after_last_vehicle":
-      0.5}, "beta": 0.25, "gamma": 0.5}, "sensors": [{"type": "displacement", "id":
-      "span1_disp", "rate": 200.0, "noise": null, "bias": 0.0, "adc": null, "anti_alias":
-      true, "x": 17.5, "y": 0.0}, {"type": "displacement", "id": "span2_disp", "rate":
-      200.0, "noise": null, "bias": 0.0, "adc": null, "anti_alias": true, "x": 60.0,
-      "y": 0.0}, {"type": "accelerometer", "id": "span1_accel", "rate": 200.0, "noise":
-      null, "bias": 0.0, "adc": null, "anti_alias": true, "x": 17.5, "y": 0.0}, {"type":
-      "accelerometer", "id": "span2_accel", "rate": 200.0, "noise": null, "bias":
-      0.0, "adc": null, "anti_alias": true, "x": 60.0, "y": 0.0}, {"type": "strain_gauge",
-      "id": "span1_strain", "rate": 200.0, "noise": null, "bias": 0.0, "adc": null,
-      "anti_alias": true, "x": 17.5, "y": 0.0}, {"type": "strain_gauge", "id": "span2_strain",
-      "rate": 200.0, "noise": null, "bias": 0.0, "adc": null, "anti_alias": true,
-      "x": 60.0, "y": 0.0}, {"type": "body_accelerometer", "id": "truck1_imu", "rate":
-      100.0, "noise": null, "bias": 0.0, "adc": null, "anti_alias": true, "vehicle":
-      "truck1", "dx": 0.0, "dy": 0.0}, {"type": "contact_force", "id": "truck1_contact",
-      "rate": 100.0, "noise": null, "bias": 0.0, "adc": null, "anti_alias": true,
-      "vehicle": "truck1"}], "output": {"epoch": 1.0, "clock_rate": 100.0, "marker_rate":
+      "length": 35.0, "E": 30000000000.0, "rho": 2400.0, "b": 7.5, "h_start": 2.0, "h_end":
+      4.5}, {"type": "haunch", "length": 25.0, "E": 30000000000.0, "rho": 2400.0, "b":
+      7.5, "h_start": 4.5, "h_end": 2.0}, {"type": "haunch", "length": 25.0, "E": 30000000000.0,
+      "rho": 2400.0, "b": 7.5, "h_start": 2.0, "h_end": 4.5}, {"type": "haunch", "length":
+      35.0, "E": 30000000000.0, "rho": 2400.0, "b": 7.5, "h_start": 4.5, "h_end": 2.0}],
+      "supports": [{"type": "pinned", "x": 0.0, "k": null, "k_rot": null}, {"type":
+      "pinned", "x": 35.0, "k": null, "k_rot": null}, {"type": "pinned", "x": 85.0,
+      "k": null, "k_rot": null}, {"type": "pinned", "x": 120.0, "k": null, "k_rot":
+      null}], "damping": 0.0, "n_modes": 9, "modal_method": "exact", "fe": {"elements_per_piece":
+      4, "max_element_length": 0.5}}, "cracks": [], "crack_variant": "paper", "vehicles":
+      [{"type": "truck7dof", "id": "truck1", "speed": 20.0, "entry_time": 0.0, "direction":
+      1, "lane_offset": 0.0, "approach_length": 0.0, "body_mass": 24808.0, "pitch_inertia":
+      172160.0, "roll_inertia": 31496.0, "front_axle_mass": 724.0, "rear_axle_mass":
+      800.0, "front_axle_roll_inertia": 764.544, "rear_axle_roll_inertia": 844.8, "k_susp_front":
+      242604.0, "c_susp_front": 2190.0, "k_susp_rear": 1903172.0, "c_susp_rear": 7982.0,
+      "k_tyre_front": 1972900.0, "c_tyre_front": 0.0, "k_tyre_rear": 4735000.0, "c_tyre_rear":
+      0.0, "tyre_stiffness_per": "axle", "l_front": 3.73, "l_rear": 1.12, "track_front":
+      2.4, "track_rear": 2.4}], "road": {"type": "smooth"}, "solver": {"dt": 0.001,
+      "duration": {"after_last_vehicle": 0.5}, "beta": 0.25, "gamma": 0.5}, "sensors":
+      [{"type": "displacement", "id": "span1_disp", "rate": 200.0, "noise": null, "bias":
+      0.0, "adc": null, "anti_alias": true, "x": 17.5, "y": 0.0}, {"type": "displacement",
+      "id": "span2_disp", "rate": 200.0, "noise": null, "bias": 0.0, "adc": null, "anti_alias":
+      true, "x": 60.0, "y": 0.0}, {"type": "accelerometer", "id": "span1_accel", "rate":
+      200.0, "noise": null, "bias": 0.0, "adc": null, "anti_alias": true, "x": 17.5,
+      "y": 0.0}, {"type": "accelerometer", "id": "span2_accel", "rate": 200.0, "noise":
+      null, "bias": 0.0, "adc": null, "anti_alias": true, "x": 60.0, "y": 0.0}, {"type":
+      "strain_gauge", "id": "span1_strain", "rate": 200.0, "noise": null, "bias": 0.0,
+      "adc": null, "anti_alias": true, "x": 17.5, "y": 0.0}, {"type": "strain_gauge",
+      "id": "span2_strain", "rate": 200.0, "noise": null, "bias": 0.0, "adc": null,
+      "anti_alias": true, "x": 60.0, "y": 0.0}, {"type": "body_accelerometer", "id":
+      "truck1_imu", "rate": 100.0, "noise": null, "bias": 0.0, "adc": null, "anti_alias":
+      true, "vehicle": "truck1", "dx": 0.0, "dy": 0.0}, {"type": "contact_force", "id":
+      "truck1_contact", "rate": 100.0, "noise": null, "bias": 0.0, "adc": null, "anti_alias":
+      true, "vehicle": "truck1"}], "output": {"epoch": 1.0, "clock_rate": 100.0, "marker_rate":
       25.0}}'
   ros_distro: jazzy
