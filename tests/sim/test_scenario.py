@@ -208,6 +208,7 @@ def test_several_problems_one_line_each():
     ("seed=1.5", "seed: must be an integer, got 1.5"),
     ("solver.duration=abc", "solver.duration: must be a number, got 'abc'"),
     ("solver.gamma=0.4", "solver.gamma: must be >= 0.5, got 0.4"),
+    ("solver.beta=0.6", "solver.beta: must be <= 0.5, got 0.6"),
     ("bridge.damping=[0.02, 1.5]", "bridge.damping[1]: must be < 1, got 1.5"),
     ("bridge.pieces.0.type=haunch", "bridge.pieces[0].h_start: required, missing"),
     ("bridge.supports=[{x: 0}]", "bridge.supports: needs at least 2 item(s), got 1"),

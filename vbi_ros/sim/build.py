@@ -83,8 +83,10 @@ def path_extent(scn: sc.Scenario, runs: list[VehicleRun], margin: float = 5.0) -
     the solver looks ahead while a vehicle is parked after leaving), plus ``margin``."""
     L = scn.bridge.length
     lo, hi = 0.0, L
-    # the solver precomputes kinematics (road included) up to 4096 steps ahead
-    # (CoupledSolver._chunk), also for a vehicle that has already left
+    # the solver looks the road up only where a vehicle is active (approach, deck, run-out),
+    # so this margin of 1 s + 4096 steps is no longer needed; it stays because the profile's
+    # grid, hence its random field, depends on the range: removing it would change the road
+    # of every seeded scenario (and of bags recorded before)
     t_end = scn.duration_s + 1.0 + 4096 * scn.solver.dt
     for r in runs:
         dx = r.model.wheel_dx

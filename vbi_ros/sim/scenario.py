@@ -650,9 +650,10 @@ class Solver(_Model):
         Discriminator(_duration_tag),
     ] = Field(default=AfterLastVehicle(after_last_vehicle=2.0), description=(
         "Simulated time, s, or {after_last_vehicle: T}: until the last vehicle has left + T s."))
-    beta: Float = Field(default=0.25, ge=0, description="Newmark beta (1/4: average acceleration).")
-    gamma: Float = Field(default=0.5, ge=0.5, description=(
-        "Newmark gamma (1/2: no numerical damping; < 1/2 is unstable)."))
+    beta: Float = Field(default=0.25, ge=0, le=0.5, description=(
+        "Newmark beta, 0 to 1/2 (1/4: average acceleration)."))
+    gamma: Float = Field(default=0.5, ge=0.5, le=1.0, description=(
+        "Newmark gamma, 1/2 to 1 (1/2: no numerical damping; < 1/2 is unstable)."))
 
 
 class Output(_Model):
