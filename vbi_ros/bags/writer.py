@@ -421,16 +421,17 @@ class BagWriter:
         sizes = np.array([_REC_HEAD + g[1].shape[1] for g in groups])[g_sorted]
         ends_all = np.cumsum(sizes)
         starts_all = ends_all - sizes
-        # every record as a memoryview into its topic's record array, in the order of all_log;
+        # every record as a bytes slice of its topic's record array, in the order of all_log;
         # each piece of the merged stream is one bytes join of its records (no per-byte
-        # scatter into a staging array)
+        # scatter into a staging array; bytes slices are cheaper to make and join than
+        # memoryview slices)
         rows: list = []
         for t, arr, log, pub in groups:
             n = len(log)
             seq = (t.seq + 1 + np.arange(n)) & 0xFFFFFFFF
             t.seq += n
             rec = _build_records(t.channel, seq, log, pub, arr, arr.shape[1])
-            flat, size = memoryview(rec.reshape(-1)), rec.shape[1]
+            flat, size = rec.tobytes(), rec.shape[1]
             rows.extend([flat[i:i + size] for i in range(0, n * size, size)])
         order_list = order.tolist()
         # topics of the groups (two items of one topic share its channel and counts)
