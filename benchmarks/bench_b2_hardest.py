@@ -9,7 +9,8 @@ Prints (best of N, same run):
   numba kernel and the numpy reference path, and their largest difference (relative to each
   quantity's peak) -- the kernel's accuracy against the reference;
 * headless bag: ``write_bag`` total wall time (set-up + stepping + encoding + writing +
-  closing), the streaming part alone, messages per wall second, real-time factor;
+  closing), the loop and close alone, messages per wall second, real-time factor (a warm
+  process: one bag of the bridge written first, as in a sweep);
 * ``/vbi/markers``: the bulk numpy encoder against rosbags' per-message serializer on the
   same frames (times, and whether the bytes are identical).
 Targets (issue 7): solver core >= 1000x real time; simulate-to-bag >= 100x real time.
@@ -49,11 +50,11 @@ def main():
 
     solver("numba").advance(50)  # warm-up: numba compiles or loads its cache
     res = {}
-    for be, rep in (("numba", 7), ("numpy", 2)):
+    for be, rep in (("numba", 15), ("numpy", 2)):
         res[be] = best(lambda: solver(be).advance(n), rep)
     # best of N of advance only (construction, incl. the initial static solve, excluded)
     t_adv = {}
-    for be, rep in (("numba", 7), ("numpy", 2)):
+    for be, rep in (("numba", 15), ("numpy", 2)):
         times = []
         for _ in range(rep):
             s = solver(be)
@@ -86,15 +87,15 @@ def main():
             return time.perf_counter() - t0, info
 
         bag()
-        runs = [bag() for _ in range(3)]
+        runs = [bag() for _ in range(5)]
         total, info = min(runs, key=lambda r: r[0])
         stream = min(r[1]["wall_s"] for r in runs)
         msgs = sum(info["messages"].values())
         print(f"headless simulate-to-bag: {msgs} messages in {len(info['messages'])} topics")
         print(f"  total write_bag {total * 1e3:8.1f} ms = {T / total:6.1f}x real time "
               f"({msgs / total:9.0f} msg/s)")
-        print(f"  streaming loop  {stream * 1e3:8.1f} ms = {T / stream:6.1f}x real time "
-              f"({msgs / stream:9.0f} msg/s); fixed set-up/close {(total - stream) * 1e3:.0f} ms")
+        print(f"  loop + close    {stream * 1e3:8.1f} ms = {T / stream:6.1f}x real time "
+              f"({msgs / stream:9.0f} msg/s); set-up before the loop {(total - stream) * 1e3:.0f} ms")
     finally:
         shutil.rmtree(tmp, ignore_errors=True)
 
