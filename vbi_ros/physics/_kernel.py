@@ -270,6 +270,32 @@ def run_steps(k0, k1, i0, P, R, onp, wact, vact, nder,
             if h != 0.0 and wveh[jj] == wveh[j]:
                 C0[wpt[j], wpt[jj]] -= sw[j] * h * sw[jj]
                 C1[wpt[j], wpt[jj]] -= sw[j] * h * tw[jj]
+    if nveh == 0 or vact.max() == 0.0:
+        # no vehicle active: free vibration of the modes, vehicles frozen (the general step
+        # with every load term zero: the same operations on what is left, the same bits)
+        for k in range(k0, k1):
+            r = i0 + k - k0
+            for i in range(n):
+                d = q[i] + dt * qd[i] + h1 * qdd[i]
+                v = qd[i] + h2 * qdd[i]
+                a = Dinv[i] * -(c_b[i] * v + k_b[i] * d)
+                q[i] = d + ck * a
+                qd[i] = v + cc * a
+                qdd[i] = a
+                Q[r, i] = q[i]
+                QD[r, i] = qd[i]
+                QDD[r, i] = a
+            for i in range(N):
+                y[i] = (y[i] + dt * yd[i] + h1 * ydd[i]) + ck * 0.0
+                yd[i] = (yd[i] + h2 * ydd[i]) + cc * 0.0
+                ydd[i] = 0.0
+                Y[r, i] = y[i]
+                YD[r, i] = yd[i]
+                YDD[r, i] = 0.0
+            for j in range(nw):
+                F[j] = 0.0
+                FF[r, j] = 0.0
+        return -1
     for k in range(k0, k1):
         # ---- geometry only: points on the deck, Woodbury matrix and its factors ----
         m = 0
