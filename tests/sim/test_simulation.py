@@ -211,3 +211,66 @@ def test_rows_dot_equals_dot_rows_bit_for_bit():
         assert rows.dot("q", v).tobytes() == _dot_rows(q, v).tobytes()
         assert rows.dot("q", v).tobytes() == _dot_rows(q[:1], v).tobytes() + \
             _dot_rows(q[1:], v).tobytes()
+
+
+def test_damaged_modes_cached_per_bridge_and_cracks(monkeypatch):
+    """A sweep over vehicles, speeds or seeds of one (cracked) bridge runs one modal analysis:
+    the same read-only modes object is shared; other cracks or another bridge get their own,
+    equal to a fresh analysis; a run on cached modes equals one on fresh modes bit for bit;
+    the cache stays bounded."""
+    from vbi_ros.physics.beam import Beam
+    from vbi_ros.sim import build
+    from vbi_ros.sim import simulation as simmod
+    from vbi_ros.sim.scenario import load_scenario
+
+    monkeypatch.setattr(simmod, "_MODES", type(simmod._MODES)())
+    calls = []
+    real = Beam.modes
+
+    def counting(self, *a, **k):
+        calls.append(tuple(c.x for c in self.cracks))
+        return real(self, *a, **k)
+
+    def fresh_modes(scn):
+        br = scn.bridge
+        return real(build.build_beam(scn), br.n_modes, br.modal_method,
+                    **build.modal_options(scn))
+
+    monkeypatch.setattr(Beam, "modes", counting)
+    base = load_scenario(SMALL).resolved_dict()
+    assert base["cracks"], "the test scenario must be cracked"
+    a = Simulation(scenario_from_dict(base))
+    b = Simulation(scenario_from_dict({**base, "seed": 7}))
+    assert b.modes is a.modes and len(calls) == 1
+    with pytest.raises(ValueError):
+        a.modes.omega[0] = 0.0              # shared: no run can alter it
+    with pytest.raises(ValueError):
+        a.modes._coefs[2][0, 0] = 0.0
+    moved = [{**base["cracks"][0], "x": base["cracks"][0]["x"] * 0.9}] + base["cracks"][1:]
+    scn_c = scenario_from_dict({**base, "cracks": moved})
+    c = Simulation(scn_c)
+    assert c.modes is not a.modes and len(calls) == 2
+    ref = fresh_modes(scn_c)
+    np.testing.assert_array_equal(c.modes.omega, ref.omega)
+    x = np.linspace(0.0, c.beam.length, 57)
+    np.testing.assert_array_equal(c.modes.shape(x, 2), ref.shape(x, 2))
+
+    cached = _run(Simulation(scenario_from_dict(base)))
+    assert len(calls) == 2
+    monkeypatch.setattr(simmod, "_beam_modes", lambda scn, beam: fresh_modes(scn))
+    fresh = _run(Simulation(scenario_from_dict(base)))
+    for k in fresh:
+        np.testing.assert_array_equal(cached[k][1], fresh[k][1])
+        np.testing.assert_array_equal(cached[k][2], fresh[k][2])
+    monkeypatch.undo()
+
+    monkeypatch.setattr(simmod, "_MODES", type(simmod._MODES)())
+    monkeypatch.setattr(simmod, "_MODES_MAX", 2)
+    monkeypatch.setattr(Beam, "modes", counting)
+    calls.clear()
+    more = {**base, "bridge": {**base["bridge"], "n_modes": base["bridge"]["n_modes"] + 1}}
+    for d in (base, more, scn_c.resolved_dict(), more):
+        Simulation(scenario_from_dict(d))
+    assert len(simmod._MODES) == 2 and len(calls) == 3   # `more` was reused
+    Simulation(scenario_from_dict(base))                  # dropped as least recently used
+    assert len(calls) == 4

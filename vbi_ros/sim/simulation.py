@@ -93,6 +93,48 @@ _INTACT_OMEGA_MAX = 32
 _INTACT_OMEGA_LOCK = threading.Lock()
 
 
+#: the (cracked) bridge's modes by bridge definition and cracks: a sweep over vehicles,
+#: speeds, roads or seeds of one bridge needs one modal analysis per process, not one per run
+#: (~0.25 s for paper-ex3-3cracks). Shared read-only (arrays not writeable), bounded.
+_MODES: OrderedDict[str, object] = OrderedDict()
+_MODES_MAX = 8
+_MODES_LOCK = threading.Lock()
+
+
+def _modes_key(scn: sc.Scenario) -> str:
+    return json.dumps({"bridge": scn.bridge.model_dump(mode="json"),
+                       "cracks": [c.model_dump(mode="json") for c in scn.cracks],
+                       "crack_variant": scn.crack_variant}, sort_keys=True)
+
+
+def _frozen(modes):
+    """``modes`` with every array it holds made read-only (it is shared between runs)."""
+    for a in vars(modes).values():
+        for arr in (a if isinstance(a, tuple) else (a,)):
+            if isinstance(arr, np.ndarray):
+                arr.flags.writeable = False
+    return modes
+
+
+def _beam_modes(scn: sc.Scenario, beam):
+    """``beam.modes(...)`` for ``scn``'s modal settings, cached per bridge definition and
+    cracks (at most :data:`_MODES_MAX`, least recently used dropped)."""
+    key = _modes_key(scn)
+    with _MODES_LOCK:
+        hit = _MODES.get(key)
+        if hit is not None:
+            _MODES.move_to_end(key)
+            return hit
+    br = scn.bridge
+    modes = _frozen(beam.modes(br.n_modes, br.modal_method, **build.modal_options(scn)))
+    with _MODES_LOCK:
+        _MODES[key] = modes
+        _MODES.move_to_end(key)
+        while len(_MODES) > _MODES_MAX:
+            _MODES.popitem(last=False)
+    return modes
+
+
 def _intact_key(scn: sc.Scenario) -> str:
     """What the intact modes depend on: the bridge definition (pieces, supports, mode count,
     method and its options; damping too, harmlessly) -- everything but the cracks."""
@@ -158,8 +200,7 @@ class Simulation:
         self.duration = float(scenario.duration_s)
         self.n_steps = int(scenario.n_steps)
         self.beam = build.build_beam(scenario)
-        br = scenario.bridge
-        self.modes = self.beam.modes(br.n_modes, br.modal_method, **build.modal_options(scenario))
+        self.modes = _beam_modes(scenario, self.beam)
         self._intact_omega = None
         self.warnings = list(scenario.warnings())
         w = sc.dt_warning(self.dt, float(self.modes.omega[-1]), scenario.solver.beta,
