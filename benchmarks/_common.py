@@ -7,6 +7,8 @@ import time
 
 import numpy as np
 
+REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+
 
 def best(fn, repeat: int = 5) -> tuple[float, object]:
     """(best wall time s over ``repeat`` runs, result of the last run)."""
@@ -19,7 +21,8 @@ def best(fn, repeat: int = 5) -> tuple[float, object]:
 
 
 def machine() -> str:
-    """One line: CPU model, cores, Python, numpy, numba (if any)."""
+    """One line: CPU model, cores, Python, numpy, numba (if any), and a warning when the
+    vbi_ros being measured is not this checkout's (a non-editable install shadows it)."""
     cpu = platform.processor() or platform.machine()
     try:
         with open("/proc/cpuinfo") as f:
@@ -35,8 +38,12 @@ def machine() -> str:
     except ImportError:
         nb = "no numba"
     load = os.getloadavg()[0] if hasattr(os, "getloadavg") else float("nan")
+    import vbi_ros
+    here = os.path.dirname(os.path.abspath(vbi_ros.__file__ or "?"))
+    src = ("" if here == os.path.join(REPO, "vbi_ros") else
+           f"; WARNING: measuring vbi_ros in {here}, not this checkout (pip install -e .)")
     return (f"{cpu}, {os.cpu_count()} cores, Python {platform.python_version()}, "
-            f"numpy {np.__version__}, {nb}; load average {load:.2f}")
+            f"numpy {np.__version__}, {nb}; load average {load:.2f}{src}")
 
 
 def b2_scenario(n_modes: int = 20, duration: float = 10.0, road: str | None = None):

@@ -124,6 +124,32 @@ def test_more_wheels_than_modes_uses_dense_modal_solve():
 
 
 @needs_numba
+def test_woodbury_and_dense_modal_solves_agree():
+    # the kernel picks the cheaper of its two exact modal solves by flops; forcing each one on
+    # the same run (rigid-mass wheels, damped tyres and a truck: all of nder's terms) gives
+    # the numpy reference's answer either way, and the two differ only by round-off (so
+    # both did run)
+    beam = Beam([UniformPiece(30.0, 2.0e10, 1.2e4, section_height=1.5)], [0.0, 30.0],
+                [Crack(12.0, depth=0.4)])
+    modes = beam.modes(6)
+    runs = lambda: [VehicleRun(Truck7DOF(c_tyre_front=2e3), 18.0, approach=2.0),
+                    VehicleRun(MovingMass(6000.0), 14.0, entry_time=0.3, direction=-1,
+                               approach=0.0),
+                    VehicleRun(SprungMass(3000.0, 8e5, 5e3, m_unsprung=300.0, k_tyre=2e6,
+                                          c_tyre=800.0), 12.0, entry_time=0.5, approach=1.0)]
+    ref = CoupledSolver(modes, runs(), backend="numpy", dt=1e-3, damping=0.02)
+    ref = (ref, ref.advance(2500))
+    out = {}
+    for path in (1, 2):
+        new = CoupledSolver(modes, runs(), backend="numba", dt=1e-3, damping=0.02)
+        assert new._knder == 3
+        new._solve_path = path
+        out[path] = (new, new.advance(2500))
+        _compare(ref, out[path])
+    assert not np.array_equal(out[1][1].q, out[2][1].q)
+
+
+@needs_numba
 def test_piecewise_evaluator_matches_shape():
     # the kernel's Horner evaluator against BeamModes.shape (einsum of powers): same
     # polynomials, so round-off only (1e-13 of each derivative's peak)

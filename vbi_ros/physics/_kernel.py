@@ -176,7 +176,7 @@ def run_steps(k0, k1, i0, P, R, onp, wact, vact, nder,
               wveh, wpt, pveh, wv, wk, wc, wm, wf0, Lw, off, wsl, blk,
               ag, AiC, AiK, AiL, lg, LC, LK, H,
               q, qd, qdd, y, yd, ydd, F,
-              Q, QD, QDD, Y, YD, YDD, FF):
+              Q, QD, QDD, Y, YD, YDD, FF, path=0):
     """Newmark steps for chunk rows ``k0 .. k1-1`` with a fixed set of active vehicles.
 
     The deck sees the wheels through *contact points*: wheels of one vehicle at the same
@@ -197,7 +197,9 @@ def run_steps(k0, k1, i0, P, R, onp, wact, vact, nder,
     points: the Woodbury matrix and its LU factors) and on the predicted state, so the chain
     of dependent operations from the predictor to the new accelerations stays short.
     State (q, qd, qdd, y, yd, ydd, F) is updated in place; rows i0.. of the history arrays
-    are written. Returns -1 on success, else the chunk row that was singular.
+    are written. ``path`` picks the modal solve: 0 the cheaper in flops, 1 Woodbury, 2 the
+    n x n matrix (both exact; forcing one is for tests and benchmarks). Returns -1 on
+    success, else the chunk row that was singular.
     """
     slope = nder >= 2
     curv = nder >= 3
@@ -314,7 +316,8 @@ def run_steps(k0, k1, i0, P, R, onp, wact, vact, nder,
             a = b
         # Woodbury (m x m system, ~3 m^2 n + m^3 / 1.5 flops) or the n x n matrix
         # (~2 n^2 m + n^3 / 1.5), whichever is cheaper
-        wood = m > 0 and 3.0 * m * m * n + m * m * m / 1.5 <= 2.0 * n * n * m + n * n * n / 1.5
+        wood = m > 0 and (path == 1 or path == 0 and 3.0 * m * m * n + m * m * m / 1.5
+                                       <= 2.0 * n * n * m + n * n * n / 1.5)
         if wood:
             for a in range(m):
                 p = idx[a]

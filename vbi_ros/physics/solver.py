@@ -330,6 +330,9 @@ class CoupledSolver:
         self._kpveh = self._kwveh[self._kpw] if nw else np.zeros(0, np.int64)
         # mode derivatives the wheels need: slopes enter through tyre dampers and rigid wheel
         # masses (convective terms), curvatures only through rigid masses
+        #: modal solve in the kernel: 0 the cheaper in flops, 1 Woodbury, 2 n x n (tests and
+        #: benchmarks force one to compare them)
+        self._solve_path = 0
         self._knder = 3 if np.any(self._wm > 0) else 2 if np.any(self._wc > 0) else 1
         # chunk rows of the (B, nd, n_points, n) shape table: about 8 MB (the road is looked
         # up only where vehicles are active, so the chunk need not stop at the road's end)
@@ -657,7 +660,7 @@ class CoupledSolver:
                 self._kag, self._kAiC, self._kAiK, self._kAiL, self._klg, self._kLC, self._kLK,
                 self._kH,
                 self.q, self.qd, self.qdd, self.y, self.yd, self.ydd, self.contact_force,
-                Q, QD, QDD, Y, YD, YDD, F)
+                Q, QD, QDD, Y, YD, YDD, F, self._solve_path)
             if bad >= 0:
                 raise ValueError(f"coupled effective matrix is singular at t = "
                                  f"{(self._b0 + bad) * dt:.6g} s (check the vehicle parameters)")
