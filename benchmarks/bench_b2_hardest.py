@@ -49,19 +49,22 @@ def main():
                              dt=scn.solver.dt, backend=backend)
 
     solver("numba").advance(50)  # warm-up: numba compiles or loads its cache
-    res = {}
+    # construction (incl. the initial static solve) and advance timed in the same iteration,
+    # best of N of each and of their sum; the previous history is released before timing
+    res, t_adv = {}, {}
     for be, rep in (("numba", 15), ("numpy", 2)):
-        res[be] = best(lambda: solver(be).advance(n), rep)
-    # best of N of advance only (construction, incl. the initial static solve, excluded)
-    t_adv = {}
-    for be, rep in (("numba", 15), ("numpy", 2)):
-        times = []
+        tot, adv, h = [], [], None
         for _ in range(rep):
-            s = solver(be)
+            h = None
             t0 = time.perf_counter()
-            s.advance(n)
-            times.append(time.perf_counter() - t0)
-        t_adv[be] = min(times)
+            s = solver(be)
+            t1 = time.perf_counter()
+            h = s.advance(n)
+            t2 = time.perf_counter()
+            tot.append(t2 - t0)
+            adv.append(t2 - t1)
+        res[be] = (min(tot), h)
+        t_adv[be] = min(adv)
     ha, hb = res["numpy"][1], res["numba"][1]
     diff = max(np.abs(getattr(ha, f) - getattr(hb, f)).max() / np.abs(getattr(ha, f)).max()
                for f in ("q", "qd", "qdd"))
@@ -81,17 +84,22 @@ def main():
     try:
         def bag(i=[0]):
             i[0] += 1
+            t_c = time.perf_counter()
             sim_b = Simulation(scn)
             t0 = time.perf_counter()
             info = write_bag(sim_b, tmp / f"bag{i[0]}", progress=False)
-            return time.perf_counter() - t0, info
+            return time.perf_counter() - t0, info, t0 - t_c
 
         bag()
         runs = [bag() for _ in range(5)]
-        total, info = min(runs, key=lambda r: r[0])
+        total, info, _ = min(runs, key=lambda r: r[0])
         stream = min(r[1]["wall_s"] for r in runs)
+        ctor = min(r[2] for r in runs)
         msgs = sum(info["messages"].values())
         print(f"headless simulate-to-bag: {msgs} messages in {len(info['messages'])} topics")
+        print(f"  Simulation(scenario) {ctor * 1e3:5.1f} ms (modes cached in the process; "
+              f"with it, scenario to bag {(ctor + total) * 1e3:.1f} ms = "
+              f"{T / (ctor + total):.1f}x real time)")
         print(f"  total write_bag {total * 1e3:8.1f} ms = {T / total:6.1f}x real time "
               f"({msgs / total:9.0f} msg/s)")
         print(f"  loop + close    {stream * 1e3:8.1f} ms = {T / stream:6.1f}x real time "

@@ -327,3 +327,21 @@ def test_sosfilt_zi_cached_per_design_read_only():
     np.testing.assert_array_equal(zi, signal.sosfilt_zi(sos))
     assert sensors._sosfilt_zi(sos.copy()) is zi and not zi.flags.writeable
     assert sensors._sosfilt_zi(design_antialias(FS, 100.0)) is not zi
+
+
+def test_antialias_design_cached_per_rate_pair_and_equal_to_a_fresh_design():
+    """The design is cached per rate pair (a run builds a dozen chains with one or two
+    designs): equal bit for bit to designing it anew, and no caller can alter the cache."""
+    from vbi_ros.sim import sensors
+    sensors._design_antialias.cache_clear()
+    sos = design_antialias(FS, 200.0)
+    again = design_antialias(int(FS), 200)
+    assert sensors._design_antialias.cache_info().hits == 1
+    np.testing.assert_array_equal(again, sos)
+    sos[0, 0] = 1.0                       # the caller's copy
+    np.testing.assert_array_equal(design_antialias(FS, 200.0), again)
+    assert not sensors._design_antialias(float(FS), 200.0).flags.writeable
+    sensors._design_antialias.cache_clear()
+    np.testing.assert_array_equal(design_antialias(FS, 200.0), again)
+    assert design_antialias(FS, 100.0).shape[1] == 6
+    assert not np.array_equal(design_antialias(FS, 100.0), again)

@@ -11,6 +11,7 @@ Units are those of the measurand (m/s^2, m/m, m, N ...); rates in Hz, times in s
 """
 from __future__ import annotations
 
+import functools
 import hashlib
 
 import numpy as np
@@ -61,8 +62,15 @@ def design_antialias(solver_rate_hz: float, sample_rate_hz: float) -> np.ndarray
 
     Pass-band to 0.4 fs with 0.01 dB ripple, >= 80 dB attenuation from 0.5 fs (fs = output
     rate), DC gain exactly 1; order from ``scipy.signal.ellipord`` (9-10 for factors 2..1000).
-    Returns None when no decimation takes place (factor 1).
+    Returns None when no decimation takes place (factor 1). The design is cached per rate
+    pair (~1.7 ms each, a dozen sensors per run); each call gets its own copy.
     """
+    sos = _design_antialias(float(solver_rate_hz), float(sample_rate_hz))
+    return None if sos is None else sos.copy()   # scipy's sosfilt wants it writeable
+
+
+@functools.lru_cache(maxsize=64)
+def _design_antialias(solver_rate_hz: float, sample_rate_hz: float) -> np.ndarray | None:
     d = _decimation(solver_rate_hz, sample_rate_hz)
     if d == 1:
         return None
@@ -76,6 +84,7 @@ def design_antialias(solver_rate_hz: float, sample_rate_hz: float) -> np.ndarray
     # pass-band gain then lies in [1, 10**(ripple/20)] instead.
     dc = np.prod(sos[:, :3].sum(axis=1) / sos[:, 3:].sum(axis=1))
     sos[0, :3] /= dc
+    sos.flags.writeable = False
     return sos
 
 
