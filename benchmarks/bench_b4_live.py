@@ -112,6 +112,9 @@ def main():
             if n_lost == 0:
                 best = (f, ach)
             else:
+                for log in sorted(tmp.glob(f"live{i}_*.log")):   # why: the nodes' last words
+                    tail = log.read_text(errors="replace").strip().splitlines()[-8:]
+                    print(f"--- {log.name} (last lines)\n" + "\n".join(tail))
                 break
         print("highest real_time_factor with zero messages lost: "
               + ("none" if best is None else f"{best[0]:g} (achieved {best[1]:.1f})"))

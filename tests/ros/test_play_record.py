@@ -76,7 +76,8 @@ def test_recorder_loses_nothing_under_load(domain, procs, tmp_path):
     """A publisher process sends 3 x 4000 Imu messages at ~6k msg/s total; the recorder
     (another process) must write every one, in order."""
     out = tmp_path / "rec"
-    rec = procs("recorder_node", f"output:={out}", "regex:=/load/.*", env=ros_env(domain))
+    rec = procs("recorder_node", f"output:={out}", "regex:=/load/.*", "discovery_period:=1",
+                env=ros_env(domain))   # an integer for a float parameter
     pub_code = r"""
 import sys, time, rclpy
 from rclpy.qos import QoSProfile, ReliabilityPolicy

@@ -57,7 +57,8 @@ def test_streams_types_frames_stamps_and_equality_with_headless(ros_context, dom
     enc, expected = headless
     sensor_streams = [s for s in enc.streams if s.key != "clock"]
     probe = Probe(ros_context, sensor_streams, enc.ground_truth_topic, enc.ground_truth_qos)
-    sim = procs("sim_node", f"scenario:={SMALL}", "real_time_factor:=1.0",
+    # an integer for a float parameter, as a user types it (rclpy alone would refuse it)
+    sim = procs("sim_node", f"scenario:={SMALL}", "real_time_factor:=1",
                 "wait_for_subscribers:=1", env=ros_env(domain))
     n_expected = sum(len(expected[s.topic]) for s in sensor_streams)
     done = spin_until(probe.executor,
@@ -163,6 +164,8 @@ def test_late_joiner_gets_latched_ground_truth(ros_context, domain, procs):
 @pytest.mark.parametrize("params,needle", [
     (["scenario:=no_such_scenario"], "no_such_scenario"),
     (["real_time_factor:=-2.0"], "real_time_factor"),
+    (["real_time_factor:=fast"], "real_time_factor"),
+    (["seed:=1.5"], "seed"),
     ([f"scenario:={SMALL}", "set:=['vehicles.0.speed=-3']"], "vehicles[0].speed"),
 ])
 def test_bad_parameters_fail_cleanly(domain, params, needle):
@@ -202,9 +205,18 @@ def test_diagnostics_and_real_time_factor_changed_at_run_time(ros_context, domai
     assert float(values["real_time_factor_achieved"]) == pytest.approx(0.5, abs=0.15)
     cli = node.create_client(SetParameters, "/vbi_sim/set_parameters")
     assert cli.wait_for_service(timeout_sec=20)
+    # not a number: refused with a reason, the factor stays
     req = SetParameters.Request(parameters=[ParamMsg(
         name="real_time_factor",
-        value=ParameterValue(type=ParameterType.PARAMETER_DOUBLE, double_value=2.0))])
+        value=ParameterValue(type=ParameterType.PARAMETER_STRING, string_value="fast"))])
+    fut = cli.call_async(req)
+    assert spin_until(ex, fut.done, timeout=10)
+    res = fut.result().results[0]
+    assert not res.successful and "number" in res.reason, res.reason
+    # an integer, as `ros2 param set /vbi_sim real_time_factor 2` sends it
+    req = SetParameters.Request(parameters=[ParamMsg(
+        name="real_time_factor",
+        value=ParameterValue(type=ParameterType.PARAMETER_INTEGER, integer_value=2))])
     fut = cli.call_async(req)
     assert spin_until(ex, fut.done, timeout=10) and fut.result().results[0].successful
     n = len(diags)

@@ -6,6 +6,7 @@ import signal
 import sys
 
 import rclpy
+from rclpy.exceptions import ParameterException
 
 from vbi_ros.errors import VbiError
 
@@ -27,7 +28,7 @@ def run_node(prog: str, argv: list[str], make_node, body) -> int:
     try:
         try:
             node = make_node()
-        except (VbiError, ValueError) as exc:
+        except (VbiError, ValueError, ParameterException) as exc:   # a bad -p NAME:=VALUE
             print(f"{prog}: error: {exc}", file=sys.stderr)
             return 2
         return int(body(node, lambda: bool(flag)) or 0)

@@ -27,7 +27,7 @@ from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from vbi_ros.bags.contract import load_contract
 from vbi_ros.bags.writer import BagWriter
 from vbi_ros.errors import VbiError
-from vbi_ros.ros.interfaces import get_message, string_list_parameter
+from vbi_ros.ros.interfaces import declare_number, get_message, string_list_parameter
 from vbi_ros.ros.process import run_node
 from vbi_ros.ros.qos import qos_to_dict
 
@@ -56,8 +56,13 @@ class RecorderNode(Node):
         self.declare_parameter("all", False)
         self.declare_parameter("compression", "none")
         self.declare_parameter("max_bag_size", 0)
-        self.declare_parameter("max_bag_duration", 0.0)
-        self.declare_parameter("discovery_period", 0.1)
+        max_bag_duration = declare_number(self, "max_bag_duration", 0.0,
+                                          "s of messages per file before a split (0 = none)")
+        self.discovery_period = declare_number(self, "discovery_period", 0.1,
+                                               "s between looks for new topics")
+        if not self.discovery_period > 0:
+            raise VbiError(f"parameter 'discovery_period' must be > 0 s, got "
+                           f"{self.discovery_period:g}")
         p = self.get_parameter
         output = str(p("output").value)
         if not output:
@@ -73,7 +78,7 @@ class RecorderNode(Node):
         self.record_all = bool(p("all").value)
         self.writer = BagWriter(output, compression=str(p("compression").value),
                                 max_bag_size=int(p("max_bag_size").value),
-                                max_bag_duration=float(p("max_bag_duration").value))
+                                max_bag_duration=max_bag_duration)
         self.counts: dict[str, int] = {}
         self._pending: list = []  # (conn, topic, data) received before the first /clock
         self._subs: dict[str, object] = {}
@@ -82,7 +87,7 @@ class RecorderNode(Node):
         # discovery runs on the steady clock: with use_sim_time, ROS time stands still until
         # /clock arrives, and the sim may wait for this recorder before it publishes /clock
         steady = Clock(clock_type=ClockType.STEADY_TIME)
-        self.create_timer(float(p("discovery_period").value), self._discover, clock=steady)
+        self.create_timer(self.discovery_period, self._discover, clock=steady)
         # hand the open chunk to the OS every second: after a SIGKILL, `vbi-ros bag recover`
         # then keeps all but the last second even of a low-rate recording
         self.create_timer(1.0, self._flush, clock=steady)

@@ -34,7 +34,7 @@ from std_srvs.srv import Trigger
 
 from vbi_ros.bags.markers import MarkerStream
 from vbi_ros.bags.streams import StreamEncoder
-from vbi_ros.ros.interfaces import get_message, string_list_parameter
+from vbi_ros.ros.interfaces import as_number, declare_number, get_message, string_list_parameter
 from vbi_ros.ros.process import run_node
 from vbi_ros.ros.qos import qos_from_dict
 from vbi_ros.sim.pacing import Pacer
@@ -55,7 +55,8 @@ class SimNode(Node):
     def __init__(self, **kwargs):
         super().__init__(NODE_NAME, **kwargs)
         self.declare_parameter("scenario", "default")
-        self.declare_parameter("real_time_factor", 1.0)
+        rtf = declare_number(self, "real_time_factor", 1.0,
+                             "sim seconds per wall second (0 = as fast as possible)")
         self.declare_parameter("loop", False)
         self.declare_parameter("seed", -1)
         self.declare_parameter("publish_clock", True)
@@ -63,8 +64,10 @@ class SimNode(Node):
         self.declare_parameter("set", Parameter.Type.STRING_ARRAY)
         self.declare_parameter("exit_when_done", True)
         self.declare_parameter("wait_for_subscribers", 0)
-        self.declare_parameter("wait_timeout", 30.0)
-        self.declare_parameter("marker_scale", 0.0)
+        self.wait_timeout = declare_number(self, "wait_timeout", 30.0,
+                                           "s to wait for wait_for_subscribers")
+        marker_scale = declare_number(self, "marker_scale", 0.0,
+                                      "deflection exaggeration of /vbi/markers (0 = automatic)")
         self.declare_parameter("publish_markers", True)
 
         p = self.get_parameter
@@ -75,9 +78,8 @@ class SimNode(Node):
         self.loop = bool(p("loop").value)
         self.exit_when_done = bool(p("exit_when_done").value)
         self.wait_for_subscribers = int(p("wait_for_subscribers").value)
-        self.wait_timeout = float(p("wait_timeout").value)
         self.publish_clock = bool(p("publish_clock").value)
-        self.pacer = Pacer(self.sim.dt, float(p("real_time_factor").value),
+        self.pacer = Pacer(self.sim.dt, rtf,
                            max_chunk=max(1, int(round(MAX_CHUNK_S / self.sim.dt))))
         step_size = int(p("step_size").value)
         self.step_size = step_size if step_size > 0 else self.sim.fastest_sample_steps
@@ -98,7 +100,7 @@ class SimNode(Node):
                                               qos_from_dict(enc.diagnostics_qos))
         self.markers = None
         if bool(p("publish_markers").value):
-            self.markers = MarkerStream(self.sim, float(p("marker_scale").value))
+            self.markers = MarkerStream(self.sim, marker_scale)
             self.marker_pub = self.create_publisher(get_message(self.markers.msgtype),
                                                     self.markers.topic,
                                                     qos_from_dict(self.markers.qos))
@@ -217,7 +219,7 @@ class SimNode(Node):
         for prm in params:
             if prm.name == "real_time_factor":
                 try:
-                    self.pacer.set_factor(float(prm.value))
+                    self.pacer.set_factor(as_number(prm.name, prm.value))
                 except (TypeError, ValueError) as exc:
                     return SetParametersResult(successful=False, reason=str(exc))
             elif prm.name == "marker_scale":
@@ -225,10 +227,11 @@ class SimNode(Node):
                     return SetParametersResult(successful=False,
                                                reason="publish_markers is false")
                 try:
-                    self.markers.set_scale(float(prm.value))
+                    self.markers.set_scale(as_number(prm.name, prm.value))
                 except (TypeError, ValueError) as exc:
                     return SetParametersResult(successful=False, reason=str(exc))
-            elif prm.name in ("scenario", "seed", "set", "publish_clock", "publish_markers"):
+            elif prm.name in ("scenario", "seed", "set", "publish_clock", "publish_markers",
+                              "wait_timeout"):
                 return SetParametersResult(
                     successful=False, reason=f"{prm.name} is read at start only")
         return SetParametersResult(successful=True)
