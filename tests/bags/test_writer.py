@@ -147,7 +147,36 @@ def test_metadata_yaml_is_the_rosbag2_record_nested_and_parses_the_same(tmp_path
     assert yaml.safe_load(fresh) == yaml.safe_load(text)
 
 
-def test_bulk_path_is_byte_identical_to_per_message_mcap(tmp_path):
+@pytest.fixture(params=["gather", "join"])
+def record_join(request, monkeypatch):
+    """write_merged's two ways of putting the merged records together: the compiled gather
+    (with numba) and the reference slices-and-join path."""
+    from vbi_ros.bags import _gather
+    if request.param == "gather" and not _gather.AVAILABLE:
+        pytest.skip("numba not installed")
+    if request.param == "join":
+        monkeypatch.setattr(_gather, "AVAILABLE", False)
+    return request.param
+
+
+def test_gather_bytes_is_the_join_of_the_records():
+    from vbi_ros.bags import _gather
+    rng = np.random.default_rng(4)
+    sizes = rng.integers(0, 300, 500)
+    sizes[::50] = 30_000                      # a few large records among many small ones
+    src = rng.integers(0, 256, int(sizes.sum()) + 17, dtype=np.uint8)
+    starts = np.concatenate([[0], np.cumsum(sizes)[:-1]])
+    order = rng.permutation(len(sizes))
+    out = _gather.gather_bytes(src, starts[order], sizes[order])
+    assert out.tobytes() == b"".join(src[a:a + n].tobytes()
+                                     for a, n in zip(starts[order], sizes[order]))
+    with pytest.raises(ValueError, match="out of the source"):
+        _gather.gather_bytes(src, np.array([src.size - 3]), np.array([4]))
+    with pytest.raises(ValueError, match="out of the source"):
+        _gather.gather_bytes(src, np.array([-1]), np.array([1]))
+
+
+def test_bulk_path_is_byte_identical_to_per_message_mcap(tmp_path, record_join):
     """Same messages through mcap's own Writer.add_message vs our numpy records."""
     spec = load_contract().topics["bridge_accel"]
     n = 3000
@@ -185,7 +214,7 @@ def test_bulk_path_is_byte_identical_to_per_message_mcap(tmp_path):
     assert ours[:head_len] == ref_bytes[:head_len]
 
 
-def test_mixed_single_and_bulk_writes_equal_single_writes(tmp_path):
+def test_mixed_single_and_bulk_writes_equal_single_writes(tmp_path, record_join):
     """write() and write_merged() interleaved on the same topics (same chunks, so a
     channel's message index mixes per-message and bulk entries, and chunks fill mid-batch):
     the file equals writing every message with write()."""

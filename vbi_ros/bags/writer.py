@@ -34,6 +34,7 @@ from mcap.writer import CompressionType
 from mcap.writer import Writer as _McapWriter
 
 from vbi_ros import __version__, _yaml
+from vbi_ros.bags import _gather
 from vbi_ros.bags.cdr import decode_string
 from vbi_ros.bags.contract import load_contract, make_qos
 from vbi_ros.bags.schemas import message_definition, type_hash
@@ -195,12 +196,14 @@ def _qos_text(qos: list) -> str:
     return text
 
 
-def _build_records(channel_ids, sequences, log_times, publish_times, payloads, sizes):
-    """Message records (uint8) for messages of equal payload size ``sizes`` (scalar)."""
+def _build_records(channel_ids, sequences, log_times, publish_times, payloads, sizes,
+                   out=None):
+    """Message records (uint8) for messages of equal payload size ``sizes`` (scalar),
+    written into ``out`` (a contiguous uint8 array of n * (31 + sizes) bytes) if given."""
     n = len(log_times)
     dt = np.dtype([("op", "u1"), ("len", "<u8"), ("ch", "<u2"), ("seq", "<u4"),
                    ("log", "<u8"), ("pub", "<u8"), ("data", "u1", (sizes,))])
-    rec = np.empty(n, dtype=dt)
+    rec = np.empty(n, dtype=dt) if out is None else out.view(dt)
     rec["op"] = 0x05
     rec["len"] = 22 + sizes
     rec["ch"] = channel_ids
@@ -294,6 +297,9 @@ class BagWriter:
         self._end = None
         self.failed: BagError | None = None
         self.closed = False
+        #: write_merged joins records with the compiled gather when numba is installed (False:
+        #: the reference slices-and-join path; the same bytes)
+        self.use_gather = True
         self._open_file()
 
     # -- topics --------------------------------------------------------------------------
@@ -421,19 +427,33 @@ class BagWriter:
         sizes = np.array([_REC_HEAD + g[1].shape[1] for g in groups])[g_sorted]
         ends_all = np.cumsum(sizes)
         starts_all = ends_all - sizes
-        # every record as a bytes slice of its topic's record array, in the order of all_log;
-        # each piece of the merged stream is one bytes join of its records (no per-byte
-        # scatter into a staging array; bytes slices are cheaper to make and join than
-        # memoryview slices)
+        # the records of all groups, group after group, in one buffer; each piece of the
+        # merged stream is then one compiled gather of its records in time order, or (without
+        # numba, the reference path: same bytes) one bytes join of per-record bytes slices
+        # (cheaper to make and join than memoryview slices; no per-byte scatter)
         rows: list = []
+        gather = self.use_gather and _gather.AVAILABLE
+        if gather:
+            src = np.empty(int(sum(len(g[2]) * (_REC_HEAD + g[1].shape[1]) for g in groups)),
+                           np.uint8)
+            offs, base = [], 0
         for t, arr, log, pub in groups:
             n = len(log)
             seq = (t.seq + 1 + np.arange(n)) & 0xFFFFFFFF
             t.seq += n
-            rec = _build_records(t.channel, seq, log, pub, arr, arr.shape[1])
-            flat, size = rec.tobytes(), rec.shape[1]
+            size = _REC_HEAD + arr.shape[1]
+            if gather:
+                _build_records(t.channel, seq, log, pub, arr, arr.shape[1],
+                               out=src[base:base + n * size])
+                offs.append(base + size * np.arange(n, dtype=np.int64))
+                base += n * size
+                continue
+            flat = _build_records(t.channel, seq, log, pub, arr, arr.shape[1]).tobytes()
             rows.extend([flat[i:i + size] for i in range(0, n * size, size)])
-        order_list = order.tolist()
+        if gather:
+            src_off = np.concatenate(offs)[order]
+        else:
+            order_list = order.tolist()
         # topics of the groups (two items of one topic share its channel and counts)
         topics: list[_Topic] = []
         t_of_group = np.empty(len(groups), dtype=np.int64)
@@ -452,7 +472,10 @@ class BagWriter:
                 self._split()
             end = self._piece_end(log_sorted, ends_all, starts_all, k)
             lo_b = int(starts_all[k])
-            data = b"".join([rows[i] for i in order_list[k:end]])
+            if gather:
+                data = _gather.gather_bytes(src, src_off[k:end], sizes[k:end])
+            else:
+                data = b"".join([rows[i] for i in order_list[k:end]])
             # per topic in the piece (time-sorted): its records in order, first and last
             tsel, lsel = t_sorted[k:end], log_sorted[k:end]
             perm = np.argsort(tsel, kind="stable")
