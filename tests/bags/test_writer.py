@@ -147,6 +147,30 @@ def test_metadata_yaml_is_the_rosbag2_record_nested_and_parses_the_same(tmp_path
     assert yaml.safe_load(fresh) == yaml.safe_load(text)
 
 
+def test_metadata_yaml_cached_topics_part_is_the_same_text_as_one_dump():
+    # the rosbag2 metadata YAML with its topics entry's text cached and spliced in between the
+    # entries before and after it: the same text as one dump, with awkward strings anywhere
+    from vbi_ros import _yaml
+    tricky = {"multi": "line one\n\n  indented: x\n- dash\n", "quotes": "'s' \"d\" #",
+              "long": "a few words " * 40, "colon": "key: value", "empty": "", "yes": "yes",
+              "unicode": "Frýba ζ=0.3", "none": None}
+    topics = [{"topic_metadata": {"name": f"/t{i}", "type": "std_msgs/msg/String",
+                                  "offered_qos_profiles": [{"history": "keep_last", "depth": 10,
+                                                            "note": tricky["multi"]}],
+                                  "type_description_hash": "RIHS01_" + "ab" * 32},
+               "message_count": i} for i in range(3)]
+    metas = [{"version": 9, "duration": {"nanoseconds": 5}, "topics_with_message_count": topics,
+              "custom_data": tricky, "ros_distro": "jazzy"},
+             {"topics_with_message_count": topics, "custom_data": None},
+             {"version": 9, "topics_with_message_count": []},
+             {"version": 9, "files": []}]
+    for meta in metas:
+        one = _yaml.safe_dump(meta, sort_keys=False, default_flow_style=False)
+        assert writer_mod.metadata_yaml(meta) == one
+        assert writer_mod.metadata_yaml(meta) == one          # from the cache
+    assert len(writer_mod._TOPICS_TEXT) >= 2
+
+
 @pytest.fixture(params=["gather", "join"])
 def record_join(request, monkeypatch):
     """write_merged's two ways of putting the merged records together: the compiled gather

@@ -196,6 +196,40 @@ def _qos_text(qos: list) -> str:
     return text
 
 
+#: YAML text of rosbag2 metadata's topics_with_message_count by its JSON: the runs of one
+#: scenario layout (a sweep, a benchmark) have the same topics, QoS and counts, and dumping
+#: them is most of the ~4.5 ms the document costs (PyYAML's representer is Python even with
+#: libyaml's emitter). Bounded, cleared when full.
+_TOPICS_TEXT: dict[str, str] = {}
+
+
+def _block_yaml(mapping: dict) -> str:
+    return _yaml.safe_dump(mapping, sort_keys=False, default_flow_style=False) if mapping else ""
+
+
+def metadata_yaml(meta: dict, key: str = "topics_with_message_count") -> str:
+    """``safe_dump(meta, sort_keys=False, default_flow_style=False)`` with ``meta[key]``'s
+    text cached. The top-level entries of a block mapping are independent lines at column 0,
+    so the dumps of the entries before, at and after ``key`` concatenate to the same text
+    (tests/bags/test_writer.py checks it, awkward strings included)."""
+    if key not in meta:
+        return _block_yaml(meta)
+    try:
+        cache_key = json.dumps(meta[key])
+    except (TypeError, ValueError):   # not plain JSON data: no cache
+        return _block_yaml(meta)
+    part = _TOPICS_TEXT.get(cache_key)
+    if part is None:
+        part = _block_yaml({key: meta[key]})
+        if len(_TOPICS_TEXT) >= 16:
+            _TOPICS_TEXT.clear()
+        _TOPICS_TEXT[cache_key] = part
+    keys = list(meta)
+    i = keys.index(key)
+    return (_block_yaml({k: meta[k] for k in keys[:i]}) + part
+            + _block_yaml({k: meta[k] for k in keys[i + 1:]}))
+
+
 def _build_records(channel_ids, sequences, log_times, publish_times, payloads, sizes,
                    out=None):
     """Message records (uint8) for messages of equal payload size ``sizes`` (scalar),
@@ -634,7 +668,7 @@ class BagWriter:
         try:
             self._mcap.add_metadata("vbi_ros", dict(self.custom_data))
             meta = self._metadata(extra=[info])
-            text = _yaml.safe_dump(meta, sort_keys=False, default_flow_style=False)
+            text = metadata_yaml(meta)
             self._last_meta = (meta, text)   # metadata.yaml nests the same document
             self._mcap.add_metadata("rosbag2", {"serialized_metadata": text})
             self._mcap.finish()
