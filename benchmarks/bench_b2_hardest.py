@@ -14,7 +14,7 @@ Prints (best of N, same run):
 * ``/vbi/markers``: the bulk numpy encoder against rosbags' per-message serializer on the
   same frames (times, and whether the bytes are identical).
 Targets (issue 7): solver core >= 1000x real time; simulate-to-bag >= 100x real time.
-Run: ``.venv/bin/python benchmarks/bench_b2_hardest.py [--road B]``
+Run: ``.venv/bin/python benchmarks/bench_b2_hardest.py [--road B] [--modes 20] [--duration 10]``
 """
 from __future__ import annotations
 
@@ -37,8 +37,10 @@ def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--road", default=None, help="ISO 8608 class letter (default: smooth)")
     ap.add_argument("--modes", type=int, default=20)
+    ap.add_argument("--duration", type=float, default=10.0,
+                    help="simulated s (10 for the target; less for a smoke test)")
     args = ap.parse_args()
-    scn = b2_scenario(args.modes, 10.0, args.road)
+    scn = b2_scenario(args.modes, args.duration, args.road)
     sim = Simulation(scn)
     n = sim.n_steps
     print(f"B2  paper-ex3-3cracks, 7-DOF truck, {args.modes} modes, dt = 1 ms, {n} steps, "
@@ -72,7 +74,7 @@ def main():
     diff_v = max(np.abs(getattr(va, f) - getattr(vb, f)).max() / np.abs(getattr(va, f)).max()
                  for f in ("y", "yd", "ydd", "contact_force"))
     T = n * scn.solver.dt
-    print("solver core (10 s simulated):")
+    print(f"solver core ({T:g} s simulated):")
     for be in ("numba", "numpy"):
         print(f"  {be:6s} construct+advance {res[be][0] * 1e3:8.2f} ms   advance only "
               f"{t_adv[be] * 1e3:8.2f} ms = {t_adv[be] / n * 1e6:6.2f} us/step = "

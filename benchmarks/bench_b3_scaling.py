@@ -13,7 +13,7 @@ times that path forced, to show its line).
 
 Accuracy: each configuration's kernel run is checked against the numpy reference on the
 first 600 steps from t = 0 (max relative difference of the modal coordinates printed).
-Run: ``.venv/bin/python benchmarks/bench_b3_scaling.py``
+Run: ``.venv/bin/python benchmarks/bench_b3_scaling.py [--vehicles 1 10 50] [--modes 10 40 100]``
 """
 from __future__ import annotations
 
@@ -58,14 +58,20 @@ def solve_path(nv: int, nm: int) -> str:
 
 
 def main():
+    import argparse
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--vehicles", type=int, nargs="+", default=[1, 10, 50])
+    ap.add_argument("--modes", type=int, nargs="+", default=[10, 40, 100])
+    ap.add_argument("--steps", type=int, default=2000, help="timed steps (500 at 50 vehicles)")
+    args = ap.parse_args()
     print(f"B3  scaling, SS span {L:g} m, 7-DOF trucks on the deck, dt = 1 ms; {machine()}")
     time_per_step(2, 10, "numba", 10)  # warm-up
     print(f"{'vehicles':>8s} {'modes':>6s} {'wheels':>6s} {'kernel us/step':>15s} "
           f"{'numpy us/step':>14s} {'kernel vs numpy':>16s} {'solve':>9s} {'n x n us/step':>14s}")
     table, dense = {}, {}
-    for nv in (1, 10, 50):
-        for nm in (10, 40, 100):
-            n_steps = 2000 if nv < 50 else 500
+    for nv in args.vehicles:
+        for nm in args.modes:
+            n_steps = args.steps if nv < 50 else max(1, args.steps // 4)
             tk, sk = min((time_per_step(nv, nm, "numba", n_steps) for _ in range(3)),
                          key=lambda r: r[0])
             on = sum(int(np.any((st.contact_x >= 0) & (st.contact_x <= L))) for st in sk.vehicle_states)
@@ -82,7 +88,9 @@ def main():
             print(f"{nv:8d} {nm:6d} {4 * nv:6d} {tk * 1e6:15.2f} {tn * 1e6:14.1f} "
                   f"{d:16.1e} {solve_path(nv, nm):>9s} {dense[nv, nm] * 1e6:14.2f}"
                   f"   ({on} on deck)")
-    for nm in (10, 40, 100):
+    if not {10, 50} <= set(args.vehicles):
+        return
+    for nm in args.modes:
         r = table[50, nm] / table[10, nm]
         rd = dense[50, nm] / dense[10, nm]
         print(f"{nm:3d} modes: 10 -> 50 vehicles costs {r:4.1f}x (linear: 5x), the n x n path "
