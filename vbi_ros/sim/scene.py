@@ -132,14 +132,6 @@ def _dot_rows(row, M):
     return out
 
 
-def _dot_rows(row, M):
-    """``M @ row`` for M (F, k), term by term in order (the same bits for any F)."""
-    out = M[:, 0] * row[0]
-    for j in range(1, len(row)):
-        out = out + M[:, j] * row[j]
-    return out
-
-
 def _dot_rows_t(Q, phi):
     """``Q @ phi`` for Q (F, n) and phi (n, k), term by term over n in order (the same bits
     for any F); (F, k)."""
