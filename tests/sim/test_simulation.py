@@ -205,7 +205,9 @@ def test_contact_forces_sum_to_the_weight_at_rest():
 def test_rows_dot_equals_dot_rows_bit_for_bit():
     from vbi_ros.sim.simulation import _dot_rows, _Rows
     rng = np.random.default_rng(5)
+    # the compiled sum (with numba) and the numpy loop: the same bits, signed zeros too
     q = rng.standard_normal((777, 20))
+    q[:5] = -0.0
     rows = _Rows(np.arange(777.0), q, q, q, [])
     for v in (rng.standard_normal(20), np.where(np.arange(20) % 3, 0.0, 1.5), np.zeros(20)):
         assert rows.dot("q", v).tobytes() == _dot_rows(q, v).tobytes()

@@ -571,4 +571,19 @@ def run_steps(k0, k1, i0, P, R, onp, wact, vact, nder,
     return -1
 
 
-__all__ = ["AVAILABLE", "run_steps", "piecewise_shapes", "road_eval"]
+@_njit
+def rows_dot(aT, idx, w, out):
+    """out[r] = sum_j aT[idx[j], r] * w[j], summed from 0.0 in the order of ``idx``: the
+    same operations, and bits, as numpy's ``out = zeros(R); for i: out += aT[i] * v[i]``
+    (a product rounded, then a sum; no FMA), in one pass per term instead of two array ops."""
+    R = out.shape[0]
+    for r in range(R):
+        out[r] = 0.0
+    for j in range(idx.shape[0]):
+        row = aT[idx[j]]
+        c = w[j]
+        for r in range(R):
+            out[r] += row[r] * c
+
+
+__all__ = ["AVAILABLE", "run_steps", "piecewise_shapes", "road_eval", "rows_dot"]

@@ -32,6 +32,7 @@ from types import SimpleNamespace
 
 import numpy as np
 
+from vbi_ros.physics import _kernel
 from vbi_ros.sim import build
 from vbi_ros.sim import scenario as sc
 from vbi_ros.sim.sensors import SignalChain, process_chains, sensor_seed
@@ -177,7 +178,11 @@ class _Rows:
         if aT is None:
             aT = self._transposed[field] = np.ascontiguousarray(getattr(self, field).T)
         out = np.zeros(aT.shape[1])
-        for i in np.flatnonzero(v):
+        nz = np.flatnonzero(v)
+        if _kernel.AVAILABLE and aT.shape[1] > 1:   # compiled, the same operations
+            _kernel.rows_dot(aT, nz, np.ascontiguousarray(v[nz], dtype=float), out)
+            return out
+        for i in nz:
             out += aT[i] * v[i]
         return out
 
