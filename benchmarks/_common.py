@@ -9,6 +9,12 @@ import numpy as np
 
 REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 
+# the benchmarks run as vbi_ros's programs (the vbi-ros command, the nodes, sweep workers) do:
+# freed memory kept for reuse (vbi_ros/_malloc.py; VBI_ROS_MALLOC=default measures without)
+from vbi_ros import _malloc  # noqa: E402
+
+_malloc.tune()
+
 
 def best(fn, repeat: int = 5) -> tuple[float, object]:
     """(best wall time s over ``repeat`` runs, result of the last run)."""
@@ -43,7 +49,8 @@ def machine() -> str:
     src = ("" if here == os.path.join(REPO, "vbi_ros") else
            f"; WARNING: measuring vbi_ros in {here}, not this checkout (pip install -e .)")
     return (f"{cpu}, {os.cpu_count()} cores, Python {platform.python_version()}, "
-            f"numpy {np.__version__}, {nb}; load average {load:.2f}{src}")
+            f"numpy {np.__version__}, {nb}, malloc {_malloc.status()}; load average "
+            f"{load:.2f}{src}")
 
 
 def b2_scenario(n_modes: int = 20, duration: float = 10.0, road: str | None = None):

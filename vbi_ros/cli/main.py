@@ -11,6 +11,7 @@ import argparse
 import importlib
 import sys
 
+from vbi_ros import _malloc
 from vbi_ros.errors import VbiError
 
 #: subcommand -> module under vbi_ros.cli (imported lazily, so a missing optional
@@ -47,6 +48,7 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: list[str] | None = None) -> int:
+    _malloc.tune()   # keep freed chunks' memory for the next ones (see vbi_ros/_malloc.py)
     parser = build_parser()
     args = parser.parse_args(argv)
     if not getattr(args, "func", None):

@@ -8,6 +8,7 @@ import sys
 import rclpy
 from rclpy.exceptions import ParameterException
 
+from vbi_ros import _malloc
 from vbi_ros.errors import VbiError
 
 
@@ -20,6 +21,7 @@ def run_node(prog: str, argv: list[str], make_node, body) -> int:
     2; a failure while running is logged as one line, exit 1; the node and rclpy are always
     shut down.
     """
+    _malloc.tune()   # keep freed chunks' memory for the next ones (see vbi_ros/_malloc.py)
     rclpy.init(args=list(argv), signal_handler_options=rclpy.signals.SignalHandlerOptions.NO)
     flag: list[int] = []
     signal.signal(signal.SIGINT, lambda *_: flag.append(1))

@@ -34,6 +34,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TextIO
 
+from vbi_ros import _malloc
 from vbi_ros.errors import ConfigError
 from vbi_ros.sweep import manifest as mf
 from vbi_ros.sweep.plan import Run, plan_sweep
@@ -113,6 +114,7 @@ def execute_run(task: dict) -> dict:
     (absolute path), ``out`` (absolute sweep folder), ``token`` (content of DIR/.sweep-token),
     ``compression``.
     """
+    _malloc.tune()   # on the worker, once (see vbi_ros/_malloc.py)
     t0 = time.monotonic()
     host = socket.gethostname()
     res = {"hash": task["hash"], "run_id": task["run_id"], "host": host, "labels": None,
