@@ -331,9 +331,6 @@ class BagWriter:
         self._end = None
         self.failed: BagError | None = None
         self.closed = False
-        #: write_merged joins records with the compiled gather when numba is installed (False:
-        #: the reference slices-and-join path; the same bytes)
-        self.use_gather = True
         self._open_file()
 
     # -- topics --------------------------------------------------------------------------
@@ -466,7 +463,7 @@ class BagWriter:
         # numba, the reference path: same bytes) one bytes join of per-record bytes slices
         # (cheaper to make and join than memoryview slices; no per-byte scatter)
         rows: list = []
-        gather = self.use_gather and _gather.AVAILABLE
+        gather = _gather.AVAILABLE
         if gather:
             src = np.empty(int(sum(len(g[2]) * (_REC_HEAD + g[1].shape[1]) for g in groups)),
                            np.uint8)
