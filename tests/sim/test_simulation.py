@@ -149,7 +149,7 @@ def test_intact_frequencies_cached_per_bridge(monkeypatch):
     from vbi_ros.sim import simulation as simmod
     from vbi_ros.sim.scenario import load_scenario
 
-    monkeypatch.setattr(simmod, "_INTACT_OMEGA", type(simmod._INTACT_OMEGA)())
+    monkeypatch.setattr(simmod, "_INTACT_OMEGA", simmod._Lru(32))
     calls = []
     real = Beam.modes
 
@@ -180,7 +180,7 @@ def test_intact_frequencies_cached_per_bridge(monkeypatch):
     n = calls.count(0)
     np.testing.assert_array_equal(sim.intact_omega(), sim.modes.omega)
     assert calls.count(0) == n
-    monkeypatch.setattr(simmod, "_INTACT_OMEGA_MAX", 2)
+    monkeypatch.setattr(simmod._INTACT_OMEGA, "maxsize", 2)
     third = {**base, "bridge": {**base["bridge"], "n_modes": base["bridge"]["n_modes"] + 2}}
     Simulation(scenario_from_dict(third)).intact_omega()
     assert len(simmod._INTACT_OMEGA) == 2   # the least recently used (n_modes) dropped
@@ -225,7 +225,7 @@ def test_damaged_modes_cached_per_bridge_and_cracks(monkeypatch):
     from vbi_ros.sim import simulation as simmod
     from vbi_ros.sim.scenario import load_scenario
 
-    monkeypatch.setattr(simmod, "_MODES", type(simmod._MODES)())
+    monkeypatch.setattr(simmod, "_MODES", simmod._Lru(8))
     calls = []
     real = Beam.modes
 
@@ -266,8 +266,7 @@ def test_damaged_modes_cached_per_bridge_and_cracks(monkeypatch):
         np.testing.assert_array_equal(cached[k][2], fresh[k][2])
     monkeypatch.undo()
 
-    monkeypatch.setattr(simmod, "_MODES", type(simmod._MODES)())
-    monkeypatch.setattr(simmod, "_MODES_MAX", 2)
+    monkeypatch.setattr(simmod, "_MODES", simmod._Lru(2))
     monkeypatch.setattr(Beam, "modes", counting)
     calls.clear()
     more = {**base, "bridge": {**base["bridge"], "n_modes": base["bridge"]["n_modes"] + 1}}

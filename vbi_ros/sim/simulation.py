@@ -86,20 +86,43 @@ def _dot_rows(a: np.ndarray, v: np.ndarray) -> np.ndarray:
     return out
 
 
+class _Lru:
+    """A bounded, thread-safe map of the most recently used ``maxsize`` entries (a get
+    counts as a use; the least recently used is dropped). Values are shared: store
+    read-only ones."""
+
+    def __init__(self, maxsize: int):
+        self.maxsize = int(maxsize)
+        self._d: OrderedDict = OrderedDict()
+        self._lock = threading.Lock()
+
+    def get(self, key):
+        with self._lock:
+            hit = self._d.get(key)
+            if hit is not None:
+                self._d.move_to_end(key)
+            return hit
+
+    def put(self, key, value) -> None:
+        with self._lock:
+            self._d[key] = value
+            self._d.move_to_end(key)
+            while len(self._d) > self.maxsize:
+                self._d.popitem(last=False)
+
+    def __len__(self) -> int:
+        return len(self._d)
+
+
 #: intact-bridge natural frequencies (rad/s) by bridge definition: the ground truth needs them
 #: and they cost a whole modal analysis (~0.15 s for paper-ex3 with 20 exact modes), the same
 #: for every run of a bridge (a sweep over vehicles, seeds, roads, crack variants...)
-_INTACT_OMEGA: OrderedDict[str, np.ndarray] = OrderedDict()
-_INTACT_OMEGA_MAX = 32
-_INTACT_OMEGA_LOCK = threading.Lock()
-
+_INTACT_OMEGA = _Lru(32)
 
 #: the (cracked) bridge's modes by bridge definition and cracks: a sweep over vehicles,
 #: speeds, roads or seeds of one bridge needs one modal analysis per process, not one per run
-#: (~0.25 s for paper-ex3-3cracks). Shared read-only (arrays not writeable), bounded.
-_MODES: OrderedDict[str, object] = OrderedDict()
-_MODES_MAX = 8
-_MODES_LOCK = threading.Lock()
+#: (~0.25 s for paper-ex3-3cracks). Shared read-only (arrays not writeable).
+_MODES = _Lru(8)
 
 
 def _modes_key(scn: sc.Scenario) -> str:
@@ -119,20 +142,14 @@ def _frozen(modes):
 
 def _beam_modes(scn: sc.Scenario, beam):
     """``beam.modes(...)`` for ``scn``'s modal settings, cached per bridge definition and
-    cracks (at most :data:`_MODES_MAX`, least recently used dropped)."""
+    cracks (:data:`_MODES`)."""
     key = _modes_key(scn)
-    with _MODES_LOCK:
-        hit = _MODES.get(key)
-        if hit is not None:
-            _MODES.move_to_end(key)
-            return hit
+    hit = _MODES.get(key)
+    if hit is not None:
+        return hit
     br = scn.bridge
     modes = _frozen(beam.modes(br.n_modes, br.modal_method, **build.modal_options(scn)))
-    with _MODES_LOCK:
-        _MODES[key] = modes
-        _MODES.move_to_end(key)
-        while len(_MODES) > _MODES_MAX:
-            _MODES.popitem(last=False)
+    _MODES.put(key, modes)
     return modes
 
 
@@ -144,23 +161,17 @@ def _intact_key(scn: sc.Scenario) -> str:
 
 def _intact_omega(scn: sc.Scenario) -> np.ndarray:
     """Natural frequencies (rad/s) of ``scn``'s bridge without its cracks (cached per bridge
-    definition, at most :data:`_INTACT_OMEGA_MAX` bridges, least recently used dropped)."""
+    definition in :data:`_INTACT_OMEGA`; a copy)."""
     key = _intact_key(scn)
-    with _INTACT_OMEGA_LOCK:
-        hit = _INTACT_OMEGA.get(key)
-        if hit is not None:
-            _INTACT_OMEGA.move_to_end(key)
-            return hit.copy()
+    hit = _INTACT_OMEGA.get(key)
+    if hit is not None:
+        return hit.copy()
     br = scn.bridge
     intact = build.build_beam(scn, intact=True)
     omega = np.array(intact.modes(br.n_modes, br.modal_method,
                                   **build.modal_options(scn)).omega, float)
     omega.flags.writeable = False
-    with _INTACT_OMEGA_LOCK:
-        _INTACT_OMEGA[key] = omega
-        _INTACT_OMEGA.move_to_end(key)
-        while len(_INTACT_OMEGA) > _INTACT_OMEGA_MAX:
-            _INTACT_OMEGA.popitem(last=False)
+    _INTACT_OMEGA.put(key, omega)
     return omega.copy()
 
 
