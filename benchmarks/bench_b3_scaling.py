@@ -22,6 +22,7 @@ import time
 import numpy as np
 from _common import machine
 
+from vbi_ros.physics import _kernel
 from vbi_ros.physics.modal_basis import SimplySupportedModes
 from vbi_ros.physics.solver import CoupledSolver, VehicleRun
 from vbi_ros.physics.vehicles import Truck7DOF
@@ -51,10 +52,9 @@ def time_per_step(nv: int, nm: int, backend: str, n_steps: int,
 
 
 def solve_path(nv: int, nm: int) -> str:
-    """Which modal solve the kernel picks (the flop rule in ``_kernel.py``): a truck's left and
-    right wheels share mode values, so the rank update has 2 points per truck."""
-    m, n = 2 * nv, nm
-    return "woodbury" if 3 * m * m * n + m**3 / 1.5 <= 2 * n * n * m + n**3 / 1.5 else "n x n"
+    """Which modal solve the kernel picks (its own flop rule): a truck's left and right wheels
+    share mode values, so the rank update has 2 points per truck."""
+    return "woodbury" if _kernel.woodbury_cheaper(2 * nv, nm) else "n x n"
 
 
 def main():

@@ -171,6 +171,14 @@ def _lu_subst(A, piv, b, m):
 
 
 @_njit
+def woodbury_cheaper(m, n):
+    """True when the Woodbury solve (an m x m system, ~3 m^2 n + m^3 / 1.5 flops) is cheaper
+    than forming and solving the n x n matrix (~2 n^2 m + n^3 / 1.5) for m contact points on
+    the deck and n modes."""
+    return 3.0 * m * m * n + m * m * m / 1.5 <= 2.0 * n * n * m + n * n * n / 1.5
+
+
+@_njit
 def run_steps(k0, k1, i0, P, R, onp, wact, vact, nder,
               dt, h1, h2, cc, ck, c_b, k_b, Dinv,
               wveh, wpt, pveh, wv, wk, wc, wm, wf0, Lw, off, wsl, blk,
@@ -314,10 +322,8 @@ def run_steps(k0, k1, i0, P, R, onp, wact, vact, nder,
                 vlo[t] = a
                 vhi[t] = b
             a = b
-        # Woodbury (m x m system, ~3 m^2 n + m^3 / 1.5 flops) or the n x n matrix
-        # (~2 n^2 m + n^3 / 1.5), whichever is cheaper
-        wood = m > 0 and (path == 1 or path == 0 and 3.0 * m * m * n + m * m * m / 1.5
-                                       <= 2.0 * n * n * m + n * n * n / 1.5)
+        # Woodbury or the n x n matrix, whichever is cheaper (or as ``path`` forces)
+        wood = m > 0 and (path == 1 or path == 0 and woodbury_cheaper(m, n))
         if wood:
             for a in range(m):
                 p = idx[a]
@@ -586,4 +592,5 @@ def rows_dot(aT, idx, w, out):
             out[r] += row[r] * c
 
 
-__all__ = ["AVAILABLE", "run_steps", "piecewise_shapes", "road_eval", "rows_dot"]
+__all__ = ["AVAILABLE", "run_steps", "piecewise_shapes", "road_eval", "rows_dot",
+           "woodbury_cheaper"]
