@@ -243,10 +243,13 @@ def test_the_checker_sees_lazy_and_guarded_imports(tmp_path):
 
 @pytest.mark.parametrize("name", MONITORING_BLOCKS)
 def test_monitoring_building_blocks_use_numpy_scipy_and_physics_only(name):
+    """... and the project's errors (vbi_ros/errors.py: no imports at all), which every
+    physics module raises for bad input."""
     path = PKG / "physics" / name
     for line, mod in _imports(path):
         top = mod.split(".")[0]
         if top == "vbi_ros":
-            assert mod.startswith("vbi_ros.physics."), f"{name}:{line} imports {mod}"
+            assert mod.startswith("vbi_ros.physics.") or mod == "vbi_ros.errors", \
+                f"{name}:{line} imports {mod}"
         elif top and top not in sys.stdlib_module_names:
             assert top in PHYSICS_THIRD_PARTY, f"{name}:{line} imports {mod}"

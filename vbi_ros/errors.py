@@ -1,4 +1,10 @@
-"""Exceptions that the command line reports as one clear line (no traceback)."""
+"""The project's exceptions: the errors a user can fix, reported as one clear line.
+
+Anything else escaping to the command line or a node is an internal failure (a bug), reported
+as one (``vbi-ros: internal error: ...``, exit 1; ``--debug`` shows the traceback).
+"""
+
+__all__ = ["VbiError", "ConfigError", "InputError", "BagError"]
 
 
 class VbiError(Exception):
@@ -7,6 +13,12 @@ class VbiError(Exception):
 
 class ConfigError(VbiError, ValueError):
     """Bad input: a scenario value, a parameter, a command-line argument."""
+
+
+class InputError(ConfigError):
+    """Bad input to a model (``vbi_ros.physics``, the sensor models): a value outside its
+    domain, named with what is allowed. A ValueError too, as these models raised before; the
+    simulation re-raises it as a ConfigError naming the scenario part it came from."""
 
 
 class BagError(VbiError):

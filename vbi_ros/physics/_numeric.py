@@ -5,6 +5,8 @@ import math
 
 import numpy as np
 
+from vbi_ros.errors import InputError
+
 #: 8-point Gauss-Legendre nodes and weights on [-1, 1]
 GAUSS_X, GAUSS_W = np.polynomial.legendre.leggauss(8)
 
@@ -18,9 +20,9 @@ def finite(name: str, value) -> float:
     try:
         v = float(value)
     except (TypeError, ValueError):
-        raise ValueError(f"{name} must be a number, got {value!r}") from None
+        raise InputError(f"{name} must be a number, got {value!r}") from None
     if not math.isfinite(v):
-        raise ValueError(f"{name} must be finite, got {value!r}")
+        raise InputError(f"{name} must be finite, got {value!r}")
     return v
 
 

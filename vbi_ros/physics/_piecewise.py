@@ -11,6 +11,7 @@ from typing import Any, NamedTuple
 
 import numpy as np
 
+from vbi_ros.errors import InputError
 from vbi_ros.physics.modal_basis import ModalBasis
 
 
@@ -89,7 +90,7 @@ class BeamModes(ModalBasis):
 
     def shape(self, x, deriv=0):
         if deriv not in (0, 1, 2):
-            raise ValueError(f"deriv must be 0, 1 or 2, got {deriv}")
+            raise InputError(f"deriv must be 0, 1 or 2, got {deriv}")
         x = np.atleast_1d(np.asarray(x, dtype=float))
         c = self._pieces.coefs(deriv)
         idx = np.searchsorted(self._inner, x, side="right")
@@ -120,6 +121,6 @@ class BeamModes(ModalBasis):
 
     def truncate(self, n):
         if not 1 <= n <= self.n_modes:
-            raise ValueError(f"n must be between 1 and {self.n_modes}, got {n}")
+            raise InputError(f"n must be between 1 and {self.n_modes}, got {n}")
         return BeamModes(self.omega[:n], self.length, self._pieces.breaks,
                          self._pieces.value[:, :, :n], self.method, self.info)

@@ -58,6 +58,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.signal import oaconvolve
 
+from vbi_ros.errors import InputError
 from vbi_ros.physics._numeric import composite_gauss
 from vbi_ros.physics.modal_basis import ModalBasis
 
@@ -72,9 +73,9 @@ def _pos(name, value, allow_zero=False) -> float:
     try:
         v = float(value)
     except (TypeError, ValueError):
-        raise ValueError(f"{name} must be a number, got {value!r}") from None
+        raise InputError(f"{name} must be a number, got {value!r}") from None
     if not math.isfinite(v) or v < 0 or (v == 0 and not allow_zero):
-        raise ValueError(f"{name} must be finite and {'>= 0' if allow_zero else '> 0'}, "
+        raise InputError(f"{name} must be finite and {'>= 0' if allow_zero else '> 0'}, "
                          f"got {value!r}")
     return v
 
@@ -200,23 +201,23 @@ class AmbientLoad:
         self.modes = modes
         self.dt = _pos("ambient dt (s)", dt)
         if not isinstance(spectrum, (WhiteNoise, Kaimal)):
-            raise ValueError(f"ambient spectrum must be WhiteNoise or Kaimal, got {spectrum!r}")
+            raise InputError(f"ambient spectrum must be WhiteNoise or Kaimal, got {spectrum!r}")
         self.spectrum = spectrum
         if spatial not in ("coherent", "independent"):
-            raise ValueError(f"ambient spatial must be 'coherent' or 'independent', got {spatial!r}")
+            raise InputError(f"ambient spatial must be 'coherent' or 'independent', got {spatial!r}")
         if spatial == "coherent" and n_segments != 1:
-            raise ValueError(f"ambient n_segments is for spatial 'independent'; a coherent load "
+            raise InputError(f"ambient n_segments is for spatial 'independent'; a coherent load "
                              f"has one, got {n_segments!r}")
         if not isinstance(n_segments, (int, np.integer)) or n_segments < 1:
-            raise ValueError(f"ambient n_segments must be an integer >= 1, got {n_segments!r}")
+            raise InputError(f"ambient n_segments must be an integer >= 1, got {n_segments!r}")
         self.spatial = spatial
         L = modes.length
         x0, x1 = (0.0, L) if span is None else (float(span[0]), float(span[1]))
         if not (0.0 <= x0 < x1 <= L):
-            raise ValueError(f"ambient span must satisfy 0 <= x0 < x1 <= {L:g} m, got {span!r}")
+            raise InputError(f"ambient span must satisfy 0 <= x0 < x1 <= {L:g} m, got {span!r}")
         self.span = (x0, x1)
         if not isinstance(seed, (int, np.integer)) or isinstance(seed, bool) or seed < 0:
-            raise ValueError(f"ambient seed must be an integer >= 0, got {seed!r}")
+            raise InputError(f"ambient seed must be an integer >= 0, got {seed!r}")
         self.seed = int(seed)
         self.edges = np.linspace(x0, x1, int(n_segments) + 1)
         self.gamma = segment_integrals(modes, self.edges, breaks)      # (n_modes, n_seg)
@@ -273,7 +274,7 @@ class AmbientLoad:
     def _rows(self, k0: int, k1: int, which: int) -> np.ndarray:
         if not (isinstance(k0, (int, np.integer)) and isinstance(k1, (int, np.integer))
                 and 0 <= k0 <= k1):
-            raise ValueError(f"ambient sample window must be integers 0 <= k0 <= k1, got "
+            raise InputError(f"ambient sample window must be integers 0 <= k0 <= k1, got "
                              f"({k0!r}, {k1!r})")
         ncol = self.n_sources if which == 0 else self.gamma.shape[0]
         out = np.empty((k1 - k0, ncol))
@@ -301,7 +302,7 @@ def segment_integrals(modes: ModalBasis, edges: Sequence[float] | np.ndarray,
     Gauss-Legendre quadrature (8 points, panels <= length/400, edges at ``breaks``)."""
     e_ = np.asarray(edges, dtype=float)
     if e_.ndim != 1 or len(e_) < 2 or np.any(np.diff(e_) <= 0):
-        raise ValueError("segment edges must increase strictly (m)")
+        raise InputError("segment edges must increase strictly (m)")
     L = modes.length
     hmax = L / 400.0
     br = np.asarray([b for b in breaks if 0.0 < b < L], dtype=float)

@@ -14,6 +14,7 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
+from vbi_ros.errors import InputError
 from vbi_ros.physics.crack import Crack
 from vbi_ros.physics.crack import flexibility as crack_flexibility
 
@@ -22,9 +23,9 @@ def _pos(name: str, value) -> float:
     try:
         v = float(value)
     except (TypeError, ValueError):
-        raise ValueError(f"{name} must be a number > 0, got {value!r}") from None
+        raise InputError(f"{name} must be a number > 0, got {value!r}") from None
     if not (math.isfinite(v) and v > 0):
-        raise ValueError(f"{name} must be a finite number > 0, got {value!r}")
+        raise InputError(f"{name} must be a finite number > 0, got {value!r}")
     return v
 
 
@@ -189,11 +190,11 @@ class TabulatedPiece(Piece):
         h = np.asarray(self.heights, dtype=float)
         b = np.asarray(self.widths, dtype=float)
         if xi.ndim != 1 or len(xi) < 2 or h.shape != xi.shape or b.shape != xi.shape:
-            raise ValueError("tabulated piece: xi, heights and widths must be 1-D, same length >= 2")
+            raise InputError("tabulated piece: xi, heights and widths must be 1-D, same length >= 2")
         if abs(xi[0]) > 0 or np.any(np.diff(xi) <= 0):
-            raise ValueError("tabulated piece: xi must start at 0 and increase strictly")
+            raise InputError("tabulated piece: xi must start at 0 and increase strictly")
         if np.any(~np.isfinite(h)) or np.any(h <= 0) or np.any(~np.isfinite(b)) or np.any(b <= 0):
-            raise ValueError("tabulated piece: heights and widths must be finite and > 0 m")
+            raise InputError("tabulated piece: heights and widths must be finite and > 0 m")
         object.__setattr__(self, "xi", tuple(xi))
         object.__setattr__(self, "heights", tuple(h))
         object.__setattr__(self, "widths", tuple(b))
@@ -259,21 +260,21 @@ class Support:
 
     def __post_init__(self):
         if not math.isfinite(float(self.x)):
-            raise ValueError(f"support position must be finite, got {self.x!r}")
+            raise InputError(f"support position must be finite, got {self.x!r}")
         object.__setattr__(self, "x", float(self.x))
         if self.kind not in SUPPORT_KINDS:
-            raise ValueError(f"support at x={self.x:g} m: kind must be one of {SUPPORT_KINDS}, "
+            raise InputError(f"support at x={self.x:g} m: kind must be one of {SUPPORT_KINDS}, "
                              f"got {self.kind!r}")
         if self.kind == "spring":
             if self.k is None:
-                raise ValueError(f"spring support at x={self.x:g} m needs k (N/m) > 0")
+                raise InputError(f"spring support at x={self.x:g} m needs k (N/m) > 0")
             object.__setattr__(self, "k", _pos(f"spring support at x={self.x:g} m: k (N/m)",
                                                self.k))
             if self.k_rot is not None:
                 object.__setattr__(self, "k_rot", _pos(
                     f"spring support at x={self.x:g} m: k_rot (N m/rad)", self.k_rot))
         elif self.k is not None or self.k_rot is not None:
-            raise ValueError(f"support at x={self.x:g} m: k and k_rot are only for kind 'spring'")
+            raise InputError(f"support at x={self.x:g} m: k and k_rot are only for kind 'spring'")
 
 
 # --------------------------------------------------------------------------------------
@@ -291,7 +292,7 @@ class Beam:
                  name: str = ""):
         pieces = list(pieces)
         if not pieces or not all(isinstance(p, Piece) for p in pieces):
-            raise ValueError("a beam needs at least one piece (UniformPiece, HaunchPiece, "
+            raise InputError("a beam needs at least one piece (UniformPiece, HaunchPiece, "
                              "TabulatedPiece)")
         self.pieces = tuple(pieces)
         self.name = name
@@ -304,26 +305,26 @@ class Beam:
         for s in supports:
             s = s if isinstance(s, Support) else Support(float(s))
             if not (-tol <= s.x <= self.length + tol):
-                raise ValueError(f"support at x={s.x:g} m is outside the beam [0, "
+                raise InputError(f"support at x={s.x:g} m is outside the beam [0, "
                                  f"{self.length:g}] m")
             specs.append(replace(s, x=min(max(s.x, 0.0), self.length)))
         specs.sort(key=lambda s: s.x)
         if not specs:
-            raise ValueError("a beam needs at least one support")
+            raise InputError("a beam needs at least one support")
         for a, b in zip(specs, specs[1:]):
             if b.x - a.x <= tol:
-                raise ValueError(f"two supports at the same place x={a.x:g} m")
+                raise InputError(f"two supports at the same place x={a.x:g} m")
         self.support_specs = tuple(specs)
 
         resolved = []
         for c in cracks:
             if not isinstance(c, Crack):
-                raise ValueError(f"cracks must be Crack objects, got {c!r}")
+                raise InputError(f"cracks must be Crack objects, got {c!r}")
             resolved.append(self._resolve_crack(c, tol))
         resolved.sort(key=lambda c: c.x)
         for a, b in zip(resolved, resolved[1:]):
             if b.x - a.x <= tol:
-                raise ValueError(f"two cracks at the same place x={a.x:g} m")
+                raise InputError(f"two cracks at the same place x={a.x:g} m")
         self.cracks = tuple(resolved)
         self._cache: dict = {}
 
@@ -345,33 +346,33 @@ class Beam:
     # ---- validation -----------------------------------------------------------------
     def _resolve_crack(self, c: Crack, tol: float) -> Crack:
         if not (tol < c.x < self.length - tol):
-            raise ValueError(f"crack at x={c.x:g} m is outside the beam: it must lie strictly "
+            raise InputError(f"crack at x={c.x:g} m is outside the beam: it must lie strictly "
                              f"inside (0, {self.length:g}) m")
         for s in self.support_specs:
             if abs(c.x - s.x) <= tol:
-                raise ValueError(f"crack at x={c.x:g} m is on a support; move it off the support")
+                raise InputError(f"crack at x={c.x:g} m is on a support; move it off the support")
         i = self._piece_index(np.array([c.x]))[0]
         x0 = self._x0[i]
         if abs(c.x - x0) <= tol and i > 0:  # at a piece boundary: EI must be continuous
             left = float(self.pieces[i - 1].EI(self.pieces[i - 1].length))
             right = float(self.pieces[i].EI(0.0))
             if abs(left - right) > 1e-9 * max(left, right):
-                raise ValueError(f"crack at x={c.x:g} m sits on a step change of EI; move it "
+                raise InputError(f"crack at x={c.x:g} m sits on a step change of EI; move it "
                                  f"off the section change")
         lam = c.flexibility
         if c.depth is not None:
             h = self.pieces[i].height(c.x - x0)
             if h is None:
-                raise ValueError(f"crack at x={c.x:g} m is given by depth but the section height "
+                raise InputError(f"crack at x={c.x:g} m is given by depth but the section height "
                                  f"there is unknown: give the piece a height or the crack a "
                                  f"flexibility")
             h = float(h)
             if c.depth >= h:
-                raise ValueError(f"crack at x={c.x:g} m: depth {c.depth:g} m must be less than "
+                raise InputError(f"crack at x={c.x:g} m: depth {c.depth:g} m must be less than "
                                  f"the section height {h:g} m")
             lam_d = crack_flexibility(c.depth, h, self.crack_variant)
             if lam is not None and abs(lam - lam_d) > 1e-9 * lam_d:
-                raise ValueError(f"crack at x={c.x:g} m: flexibility {lam:g} m disagrees with "
+                raise InputError(f"crack at x={c.x:g} m: flexibility {lam:g} m disagrees with "
                                  f"depth {c.depth:g} m (gives {lam_d:g} m); give one of them")
             lam = lam_d
         return Crack(float(c.x), c.depth, float(lam))
@@ -396,7 +397,7 @@ class Beam:
         xa = np.atleast_1d(x)
         tol = 1e-9 * self.length
         if np.any(~np.isfinite(xa)) or np.any(xa < -tol) or np.any(xa > self.length + tol):
-            raise ValueError(f"x must lie on the beam [0, {self.length:g}] m")
+            raise InputError(f"x must lie on the beam [0, {self.length:g}] m")
         xa = np.clip(xa, 0.0, self.length)
         idx = self._piece_index(xa)
         out = np.empty_like(xa)
@@ -404,7 +405,7 @@ class Beam:
             sel = idx == i
             val = getattr(self.pieces[i], what)(xa[sel] - self._x0[i])
             if val is None:
-                raise ValueError(f"the section height of piece {i} (x from {self._x0[i]:g} m) "
+                raise InputError(f"the section height of piece {i} (x from {self._x0[i]:g} m) "
                                  f"is unknown; give it a height")
             out[sel] = val
         return float(out[0]) if scalar else out
@@ -431,7 +432,7 @@ class Beam:
         stiffness / initial-parameter solutions, Wittrick-Williams root counting) or
         ``"fe"`` (Hermite finite elements). Returns a ModalBasis; results are cached."""
         if not isinstance(n_modes, (int, np.integer)) or isinstance(n_modes, bool) or n_modes < 1:
-            raise ValueError(f"n_modes must be an integer >= 1, got {n_modes!r}")
+            raise InputError(f"n_modes must be an integer >= 1, got {n_modes!r}")
         key = (int(n_modes), method, tuple(sorted(options.items())))
         if key not in self._cache:
             if method == "exact":
@@ -441,7 +442,7 @@ class Beam:
                 from vbi_ros.physics.fe import fe_modes
                 self._cache[key] = fe_modes(self, int(n_modes), **options)
             else:
-                raise ValueError(f"method must be 'exact' or 'fe', got {method!r}")
+                raise InputError(f"method must be 'exact' or 'fe', got {method!r}")
         return self._cache[key]
 
     def describe(self) -> dict:

@@ -13,6 +13,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from vbi_ros.errors import InputError
+
 #: coefficients of zeta^2 ... zeta^10 in Dimarogonas' f(zeta)
 DIMAROGONAS_COEFFS = {
     # as printed in the seed paper (default)
@@ -29,10 +31,10 @@ def dimarogonas_f(zeta, variant: str = "paper"):
     ``"common"`` (1.8624 and -126.9). Returns a float for a scalar input, else an array.
     """
     if variant not in DIMAROGONAS_COEFFS:
-        raise ValueError(f"variant must be one of {sorted(DIMAROGONAS_COEFFS)}, got {variant!r}")
+        raise InputError(f"variant must be one of {sorted(DIMAROGONAS_COEFFS)}, got {variant!r}")
     z = np.asarray(zeta, dtype=float)
     if np.any(~np.isfinite(z)) or np.any(z < 0) or np.any(z >= 1):
-        raise ValueError(f"zeta = depth/height must be in [0, 1), got {zeta!r}")
+        raise InputError(f"zeta = depth/height must be in [0, 1), got {zeta!r}")
     c = DIMAROGONAS_COEFFS[variant]
     out = np.zeros_like(z)
     for ci in reversed(c):  # Horner: sum_i c_i zeta^(i+1), then one more zeta
@@ -45,9 +47,9 @@ def flexibility(depth: float, height: float, variant: str = "paper") -> float:
     """Crack flexibility ``lambda = 5.346 h f(depth/h)`` (m) for a crack ``depth`` (m) deep
     in a section ``height`` (m) high. Requires ``0 < depth < height``."""
     if not (math.isfinite(height) and height > 0):
-        raise ValueError(f"section height must be a finite number > 0 m, got {height!r}")
+        raise InputError(f"section height must be a finite number > 0 m, got {height!r}")
     if not (math.isfinite(depth) and 0 < depth < height):
-        raise ValueError(
+        raise InputError(
             f"crack depth must be > 0 and < the section height {height:g} m, got {depth!r}")
     return 5.346 * height * dimarogonas_f(depth / height, variant)
 
@@ -64,14 +66,14 @@ class Crack:
 
     def __post_init__(self):
         if not math.isfinite(self.x):
-            raise ValueError(f"crack position x must be finite, got {self.x!r}")
+            raise InputError(f"crack position x must be finite, got {self.x!r}")
         if self.depth is None and self.flexibility is None:
-            raise ValueError(f"crack at x={self.x:g} m: give a depth (m) or a flexibility (m)")
+            raise InputError(f"crack at x={self.x:g} m: give a depth (m) or a flexibility (m)")
         if self.depth is not None and not (math.isfinite(self.depth) and self.depth > 0):
-            raise ValueError(f"crack at x={self.x:g} m: depth must be > 0 m, got {self.depth!r}")
+            raise InputError(f"crack at x={self.x:g} m: depth must be > 0 m, got {self.depth!r}")
         if self.flexibility is not None and not (
                 math.isfinite(self.flexibility) and self.flexibility > 0):
-            raise ValueError(
+            raise InputError(
                 f"crack at x={self.x:g} m: flexibility must be > 0 m, got {self.flexibility!r}")
 #: the name DESIGN.md uses
 f = dimarogonas_f

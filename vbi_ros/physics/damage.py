@@ -48,6 +48,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from vbi_ros.errors import InputError
 from vbi_ros.physics._numeric import composite_gauss
 from vbi_ros.physics.beam import Beam
 from vbi_ros.physics.crack import Crack
@@ -75,7 +76,7 @@ class CrackGrowth:
             object.__setattr__(self, "depths",
                                tuple(float(d) for d in np.atleast_1d(self.depths)))
         except (TypeError, ValueError):
-            raise ValueError(f"crack schedule: x, times and depths must be numbers, got "
+            raise InputError(f"crack schedule: x, times and depths must be numbers, got "
                              f"x={self.x!r}, times={self.times!r}, depths={self.depths!r}") from None
 
     @classmethod
@@ -113,28 +114,28 @@ def validate_growth(g: CrackGrowth, height: float, end_time: float) -> None:
     where = f"crack at x={g.x:g} m"
     t, d = np.asarray(g.times), np.asarray(g.depths)
     if len(t) == 0 or len(t) != len(d):
-        raise ValueError(f"{where}: give one depth per time ({len(t)} times, {len(d)} depths)")
+        raise InputError(f"{where}: give one depth per time ({len(t)} times, {len(d)} depths)")
     if not (np.all(np.isfinite(t)) and np.all(np.isfinite(d)) and math.isfinite(g.x)):
-        raise ValueError(f"{where}: times and depths must be finite")
+        raise InputError(f"{where}: times and depths must be finite")
     if t[0] < 0:
-        raise ValueError(f"{where}: times must be >= 0 s, got {t[0]:g} s")
+        raise InputError(f"{where}: times must be >= 0 s, got {t[0]:g} s")
     bad = np.flatnonzero(np.diff(t) <= 0)
     if bad.size:
-        raise ValueError(f"{where}: times must increase strictly; {t[bad[0] + 1]:g} s follows "
+        raise InputError(f"{where}: times must increase strictly; {t[bad[0] + 1]:g} s follows "
                          f"{t[bad[0]]:g} s")
     if t[-1] > end_time:
-        raise ValueError(f"{where}: time {t[t > end_time][0]:g} s is after the end of the run "
+        raise InputError(f"{where}: time {t[t > end_time][0]:g} s is after the end of the run "
                          f"({end_time:g} s)")
     if np.any(d < 0):
-        raise ValueError(f"{where}: depths must be >= 0 m, got {d.min():g} m")
+        raise InputError(f"{where}: depths must be >= 0 m, got {d.min():g} m")
     dec = np.flatnonzero(np.diff(d) < 0)
     if dec.size:
-        raise ValueError(f"{where}: depth must not decrease (a crack does not heal); "
+        raise InputError(f"{where}: depth must not decrease (a crack does not heal); "
                          f"{d[dec[0] + 1]:g} m at {t[dec[0] + 1]:g} s follows {d[dec[0]]:g} m")
     if d[-1] <= 0:
-        raise ValueError(f"{where}: the schedule never gives the crack a depth > 0 m")
+        raise InputError(f"{where}: the schedule never gives the crack a depth > 0 m")
     if not d[-1] < height:
-        raise ValueError(f"{where}: depth {d[-1]:g} m must be less than the section height "
+        raise InputError(f"{where}: depth {d[-1]:g} m must be less than the section height "
                          f"{height:g} m")
 
 
@@ -196,22 +197,22 @@ class DamageTimeline:
         self.growths = tuple(growths)
         self.end_time = float(end_time)
         if not (math.isfinite(self.end_time) and self.end_time > 0):
-            raise ValueError(f"damage end_time must be finite and > 0 s, got {end_time!r}")
+            raise InputError(f"damage end_time must be finite and > 0 s, got {end_time!r}")
         if rule not in ("depth", "time"):
-            raise ValueError(f"damage rule must be 'depth' or 'time', got {rule!r}")
+            raise InputError(f"damage rule must be 'depth' or 'time', got {rule!r}")
         if rule == "time" and not (time_step and math.isfinite(time_step) and time_step > 0):
-            raise ValueError(f"damage rule 'time' needs time_step > 0 s, got {time_step!r}")
+            raise InputError(f"damage rule 'time' needs time_step > 0 s, got {time_step!r}")
         if depth_step is not None and not (math.isfinite(depth_step) and depth_step > 0):
-            raise ValueError(f"damage depth_step must be > 0 m, got {depth_step!r}")
+            raise InputError(f"damage depth_step must be > 0 m, got {depth_step!r}")
         self.rule, self.n_modes, self.method = rule, n_modes, method
         xs = [g.x for g in self.growths]
         if len(set(xs)) != len(xs):
-            raise ValueError(f"damage: two schedules at the same position, x = {xs}")
+            raise InputError(f"damage: two schedules at the same position, x = {xs}")
         events: dict[float, dict[int, float]] = {}
         for i, g in enumerate(self.growths):
             h = float(beam.height(g.x)) if -1e-9 < g.x < beam.length + 1e-9 else math.nan
             if not math.isfinite(h):
-                raise ValueError(f"crack at x={g.x:g} m is outside the beam [0, {beam.length:g}] m")
+                raise InputError(f"crack at x={g.x:g} m is outside the beam [0, {beam.length:g}] m")
             validate_growth(g, h, self.end_time)
             if rule == "time":
                 step = float(time_step)  # type: ignore[arg-type]  # checked above
@@ -246,7 +247,7 @@ class DamageTimeline:
         """Index of the damage state active at time(s) ``t`` (s, in [0, end_time])."""
         ta = np.asarray(t, dtype=float)
         if np.any(~np.isfinite(ta)) or np.any(ta < 0) or np.any(ta > self.end_time):
-            raise ValueError(f"damage state asked for t outside [0, {self.end_time:g}] s")
+            raise InputError(f"damage state asked for t outside [0, {self.end_time:g}] s")
         k = np.searchsorted(self.change_times, ta, side="right")
         return int(k) if k.ndim == 0 else k
 
@@ -298,7 +299,7 @@ def transfer_state(beam_old: Beam, beam_new: Beam, modes_old: ModalBasis | None,
     if _same_cracks(beam_old, beam_new):
         return np.array(q, dtype=float, copy=True), np.array(qd, dtype=float, copy=True)
     if modes_old is None or modes_new is None:
-        raise ValueError("transfer_state: the cracks change, so both modal bases are needed")
+        raise InputError("transfer_state: the cracks change, so both modal bases are needed")
     T = modal_transfer(modes_old, modes_new, beam_old, breaks=_breaks(beam_old, beam_new))
     return T @ np.asarray(q, dtype=float), T @ np.asarray(qd, dtype=float)
 
@@ -327,7 +328,7 @@ def modal_transfer(old: ModalBasis, new: ModalBasis, beam: Beam,
     """
     L = old.length
     if abs(new.length - L) > 1e-9 * L or abs(beam.length - L) > 1e-9 * L:
-        raise ValueError(f"modal_transfer: lengths differ (old {L:g} m, new {new.length:g} m, "
+        raise InputError(f"modal_transfer: lengths differ (old {L:g} m, new {new.length:g} m, "
                          f"beam {beam.length:g} m)")
     pts = np.unique(np.concatenate([[0.0, L], [b for b in breaks if 0.0 < b < L],
                                     [b for b in _breaks(beam) if 0.0 < b < L]]))

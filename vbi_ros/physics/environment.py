@@ -59,6 +59,7 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 from scipy.signal import lfilter
 
+from vbi_ros.errors import InputError
 from vbi_ros.physics._numeric import finite as _finite
 from vbi_ros.physics.beam import Beam, HaunchPiece, Piece, Support, TabulatedPiece, UniformPiece
 from vbi_ros.physics.modal_basis import ModalBasis
@@ -91,10 +92,10 @@ def modulus_ratio(T, k_E: float = K_E["concrete"], T_ref: float = T_REF) -> np.n
     k, tr = _finite("k_E (1/K)", k_E), _finite("T_ref (deg C)", T_ref)
     T = np.asarray(T, dtype=float)
     if np.any(~np.isfinite(T)):
-        raise ValueError("temperatures must be finite (deg C)")
+        raise InputError("temperatures must be finite (deg C)")
     r = 1.0 + k * (T - tr)
     if np.any(r <= 0):
-        raise ValueError(f"E(T)/E_ref = 1 + k_E (T - T_ref) must stay > 0; k_E = {k:g} 1/K "
+        raise InputError(f"E(T)/E_ref = 1 + k_E (T - T_ref) must stay > 0; k_E = {k:g} 1/K "
                          f"gives {float(np.min(r)):g} at T = {float(T.flat[np.argmin(r)]):g} deg C")
     return float(r) if r.ndim == 0 else r
 
@@ -125,7 +126,7 @@ def scale_modes(modes: ModalBasis, ratio: float) -> ModalBasis:
     """
     r = _finite("modulus ratio", ratio)
     if r <= 0:
-        raise ValueError(f"modulus ratio must be > 0, got {ratio!r}")
+        raise InputError(f"modulus ratio must be > 0, got {ratio!r}")
     if isinstance(modes, _ScaledModes):
         return _ScaledModes(modes.base, modes.ratio * r)
     return _ScaledModes(modes, r)
@@ -141,7 +142,7 @@ def scale_beam(beam: Beam, ratio: float, scale_springs: bool = False) -> Beam:
     """
     r = _finite("modulus ratio", ratio)
     if r <= 0:
-        raise ValueError(f"modulus ratio must be > 0, got {ratio!r}")
+        raise InputError(f"modulus ratio must be > 0, got {ratio!r}")
     pieces: list[Piece] = []
     for p in beam.pieces:
         if isinstance(p, UniformPiece):
@@ -204,21 +205,21 @@ class TemperatureModel:
             object.__setattr__(self, nm, _finite(f"temperature {nm}", getattr(self, nm)))
         for nm in ("daily_amplitude", "yearly_amplitude", "noise_std"):
             if getattr(self, nm) < 0:
-                raise ValueError(f"temperature {nm} must be >= 0, got {getattr(self, nm)!r}")
+                raise InputError(f"temperature {nm} must be >= 0, got {getattr(self, nm)!r}")
         for nm, hi in (("daily_peak_hour", 24.0), ("start_hour", 24.0),
                        ("yearly_peak_day", _YEAR_DAYS), ("start_day", _YEAR_DAYS)):
             if not 0 <= getattr(self, nm) < hi:
-                raise ValueError(f"temperature {nm} must be in [0, {hi:g}), got "
+                raise InputError(f"temperature {nm} must be in [0, {hi:g}), got "
                                  f"{getattr(self, nm)!r}")
         if self.correlation_time <= 0:
-            raise ValueError(f"temperature correlation_time must be > 0 s, got "
+            raise InputError(f"temperature correlation_time must be > 0 s, got "
                              f"{self.correlation_time!r}")
         if not 0 < self.knot_interval <= self.correlation_time / 10:
-            raise ValueError(f"temperature knot_interval must be > 0 and <= correlation_time/10 "
+            raise InputError(f"temperature knot_interval must be > 0 and <= correlation_time/10 "
                              f"= {self.correlation_time / 10:g} s, got {self.knot_interval!r}")
         if not isinstance(self.seed, (int, np.integer)) or isinstance(self.seed, bool) \
                 or self.seed < 0:
-            raise ValueError(f"temperature seed must be an integer >= 0, got {self.seed!r}")
+            raise InputError(f"temperature seed must be an integer >= 0, got {self.seed!r}")
 
     def deterministic(self, t) -> np.ndarray:
         """The sinusoids alone at times ``t`` (s), deg C."""
@@ -269,7 +270,7 @@ class TemperatureModel:
         """The OU noise at times ``t`` (s, >= 0), K: knots interpolated linearly."""
         t = np.asarray(t, dtype=float)
         if np.any(~np.isfinite(t)) or np.any(t < 0):
-            raise ValueError("temperature times must be finite and >= 0 s")
+            raise InputError("temperature times must be finite and >= 0 s")
         if self.noise_std == 0:
             return np.zeros(t.shape)
         u = t / self.knot_interval
@@ -312,24 +313,24 @@ class TemperatureTable:
         t = np.asarray(self.times, dtype=float)
         v = np.asarray(self.values, dtype=float)
         if t.ndim != 1 or t.shape != v.shape or len(t) < 2:
-            raise ValueError("temperature table: times and values must be 1-D, the same length "
+            raise InputError("temperature table: times and values must be 1-D, the same length "
                              f">= 2 (got {t.shape} and {v.shape})")
         bad = np.flatnonzero(~np.isfinite(t) | ~np.isfinite(v))
         if bad.size:
-            raise ValueError(f"temperature table: row {bad[0]} is not finite "
+            raise InputError(f"temperature table: row {bad[0]} is not finite "
                              f"(time {t[bad[0]]!r}, value {v[bad[0]]!r})")
         d = np.diff(t)
         nz = np.flatnonzero(d <= 0)
         if nz.size:
-            raise ValueError(f"temperature table: time must increase strictly; row {nz[0] + 1} "
+            raise InputError(f"temperature table: time must increase strictly; row {nz[0] + 1} "
                              f"(t = {t[nz[0] + 1]:g} s) is not after row {nz[0]} "
                              f"(t = {t[nz[0]]:g} s)")
         gap = _finite("temperature table max_gap (s)", self.max_gap)
         if gap <= 0:
-            raise ValueError(f"temperature table max_gap must be > 0 s, got {self.max_gap!r}")
+            raise InputError(f"temperature table max_gap must be > 0 s, got {self.max_gap!r}")
         g = np.flatnonzero(d > gap)
         if g.size:
-            raise ValueError(f"temperature table: gap of {d[g[0]]:g} s between t = {t[g[0]]:g} "
+            raise InputError(f"temperature table: gap of {d[g[0]]:g} s between t = {t[g[0]]:g} "
                              f"and {t[g[0] + 1]:g} s exceeds max_gap = {gap:g} s")
         object.__setattr__(self, "times", tuple(t))
         object.__setattr__(self, "values", tuple(v))
@@ -339,7 +340,7 @@ class TemperatureTable:
         t = np.asarray(t, dtype=float)
         lo, hi = self.times[0], self.times[-1]
         if np.any(~np.isfinite(t)) or np.any(t < lo) or np.any(t > hi):
-            raise ValueError(f"temperature table covers t = {lo:g} to {hi:g} s; asked for "
+            raise InputError(f"temperature table covers t = {lo:g} to {hi:g} s; asked for "
                              f"{float(np.nanmin(t)):g} to {float(np.nanmax(t)):g} s")
         return np.interp(t, self.times, self.values)
 
@@ -355,7 +356,7 @@ def load_temperature_csv(path, max_gap: float = 3600.0) -> TemperatureTable:
         with open(path, encoding="utf-8") as fh:
             lines = [ln.split("#", 1)[0].strip() for ln in fh]
     except OSError as e:
-        raise ValueError(f"temperature CSV {path}: cannot read it ({e.strerror})") from None
+        raise InputError(f"temperature CSV {path}: cannot read it ({e.strerror})") from None
     rows = []
     for n, ln in enumerate(lines, 1):
         if not ln:
@@ -368,12 +369,12 @@ def load_temperature_csv(path, max_gap: float = 3600.0) -> TemperatureTable:
         except ValueError:
             if not rows and n == next(i for i, x in enumerate(lines, 1) if x):
                 continue      # header line
-            raise ValueError(f"temperature CSV {path}: line {n} is not 'time_s, temperature_C': "
+            raise InputError(f"temperature CSV {path}: line {n} is not 'time_s, temperature_C': "
                              f"{ln!r}") from None
     if len(rows) < 2:
-        raise ValueError(f"temperature CSV {path}: needs at least 2 rows of time_s, temperature_C")
+        raise InputError(f"temperature CSV {path}: needs at least 2 rows of time_s, temperature_C")
     try:
         return TemperatureTable(tuple(r[0] for r in rows), tuple(r[1] for r in rows), max_gap)
-    except ValueError as e:
-        raise ValueError(f"temperature CSV {path}: {str(e).removeprefix('temperature table: ')}") \
+    except InputError as e:
+        raise InputError(f"temperature CSV {path}: {str(e).removeprefix('temperature table: ')}") \
             from None

@@ -31,6 +31,7 @@ from scipy.linalg import eigh, lu_factor, lu_solve
 from scipy.linalg.lapack import dsytrf as _sytrf
 from scipy.optimize import brentq
 
+from vbi_ros.errors import InputError
 from vbi_ros.physics._members import (
     haunch_params,
     haunch_raw_at0,
@@ -57,7 +58,7 @@ class ExactModel:
         self.omega_cap = float(omega_cap)
         for i, p in enumerate(beam.pieces):
             if p.kind not in ("uniform", "haunch"):
-                raise ValueError(f"the exact method handles uniform and parabolic-haunch pieces; "
+                raise InputError(f"the exact method handles uniform and parabolic-haunch pieces; "
                                  f"piece {i} is {p.kind!r}: use method='fe'")
 
         def n_sub(ip, xa, xb):
@@ -88,12 +89,12 @@ class ExactModel:
         D0 = self._assemble(0.0)[0]
         d = np.diag(D0)
         if np.any(d <= 0):
-            raise ValueError("the supports do not hold the beam: it can move as a rigid body "
+            raise InputError("the supports do not hold the beam: it can move as a rigid body "
                              "(add supports or springs)")
         self.scale = 1.0 / np.sqrt(d)
         # static stiffness (scaled to unit diagonal) must be positive definite
         if np.linalg.eigvalsh(D0 * np.outer(self.scale, self.scale))[0] < 1e-12:
-            raise ValueError("the supports do not hold the beam: it can move as a rigid body "
+            raise InputError("the supports do not hold the beam: it can move as a rigid body "
                              "(add supports or springs)")
 
     # ---- member solutions ---------------------------------------------------------------
@@ -213,7 +214,7 @@ def natural_frequencies(beam, n: int, safety: float = 1.5, rtol: float = 1e-14):
             break
         cap *= 2.0
     else:  # pragma: no cover - 60 doublings
-        raise ValueError("could not bracket the requested number of frequencies")
+        raise InputError("could not bracket the requested number of frequencies")
 
     evals = {0.0: (0, 1.0, 0.0), cap: model.count(cap)}
 
@@ -346,7 +347,7 @@ def evaluate_exact(modes: BeamModes, x, deriv: int = 0) -> np.ndarray:
     """Mode shapes of an exact :class:`BeamModes` evaluated from the member solutions
     themselves (no table): (n_modes, len(x)). Slower; for checks."""
     if modes.method != "exact" or modes.solution is None:
-        raise ValueError("evaluate_exact needs modes from the exact method (not truncated)")
+        raise InputError("evaluate_exact needs modes from the exact method (not truncated)")
     model, omega, coef = modes.solution
     x = np.atleast_1d(np.asarray(x, dtype=float))
     mesh = model.mesh

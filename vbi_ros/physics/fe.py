@@ -16,6 +16,7 @@ import scipy.linalg as sla
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
+from vbi_ros.errors import InputError
 from vbi_ros.physics._mesh import add_springs, build_mesh, expand
 from vbi_ros.physics._piecewise import BeamModes
 
@@ -88,7 +89,7 @@ def _solve(beam, mesh, n):
     M = _assemble_sparse(mesh, me, False)
     nf = K.shape[0]
     if n >= nf:
-        raise ValueError(f"the FE mesh has only {nf} free DOFs; ask for fewer modes or a finer "
+        raise InputError(f"the FE mesh has only {nf} free DOFs; ask for fewer modes or a finer "
                          f"mesh")
     # solve the inverse problem K^-1 M x = x / omega^2: the wanted low modes are then the
     # largest eigenvalues and come out to relative round-off (a direct K x = w^2 M x solve
@@ -97,7 +98,7 @@ def _solve(beam, mesh, n):
         try:
             Lc = sla.cholesky(K.toarray(), lower=True)
         except sla.LinAlgError:
-            raise ValueError("the supports do not hold the beam: it can move as a rigid body "
+            raise InputError("the supports do not hold the beam: it can move as a rigid body "
                              "(add supports or springs)") from None
         A = sla.solve_triangular(Lc, sla.solve_triangular(Lc, M.toarray(), lower=True).T,
                                  lower=True)
@@ -109,7 +110,7 @@ def _solve(beam, mesh, n):
         try:
             vals, vecs = spla.eigsh(K, k=n, M=M, sigma=0.0, which="LM", tol=0.0)
         except RuntimeError:  # singular K: splu fails
-            raise ValueError("the supports do not hold the beam: it can move as a rigid body "
+            raise InputError("the supports do not hold the beam: it can move as a rigid body "
                              "(add supports or springs)") from None
         order = np.argsort(vals)
         vals, vecs = vals[order], vecs[:, order]
@@ -118,7 +119,7 @@ def _solve(beam, mesh, n):
     lam, U = np.linalg.eigh(0.5 * (G + G.T))
     vecs = vecs @ (U / np.sqrt(lam)) @ U.T
     if vals[0] <= 0:
-        raise ValueError("the supports do not hold the beam: it can move as a rigid body "
+        raise InputError("the supports do not hold the beam: it can move as a rigid body "
                          "(add supports or springs)")
     return np.sqrt(vals), vecs, K, M
 
@@ -155,11 +156,11 @@ def fe_modes(beam, n_modes: int, max_kh: float = 0.1, min_per_segment: int = 2,
     frequencies to ~1e-7 relative), ``max_element_length`` (m) if given, and its share of
     ``elements_per_piece``."""
     if not (0 < max_kh <= 2):
-        raise ValueError(f"max_kh must be in (0, 2], got {max_kh!r}")
+        raise InputError(f"max_kh must be in (0, 2], got {max_kh!r}")
     if max_element_length is not None and not (max_element_length > 0):
-        raise ValueError(f"max_element_length must be > 0 m, got {max_element_length!r}")
+        raise InputError(f"max_element_length must be > 0 m, got {max_element_length!r}")
     if int(min_per_segment) < 1 or int(elements_per_piece) < 1:
-        raise ValueError("min_per_segment and elements_per_piece must be >= 1")
+        raise InputError("min_per_segment and elements_per_piece must be >= 1")
     # pass 1: a coarse mesh gives an upper bound of omega_n (conforming FE: Rayleigh-Ritz)
     coarse = _mesh_for(beam, 1.0, 1.0, max(8, n_modes + 2))
     w_c = _solve(beam, coarse, n_modes)[0]

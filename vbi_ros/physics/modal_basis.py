@@ -10,6 +10,8 @@ from abc import ABC, abstractmethod
 
 import numpy as np
 
+from vbi_ros.errors import InputError
+
 
 class ModalBasis(ABC):
     """Mass-normalised modes of a beam of length :attr:`length` (m).
@@ -48,7 +50,7 @@ class ModalBasis(ABC):
 class _Truncated(ModalBasis):
     def __init__(self, base: ModalBasis, n: int):
         if not 1 <= n <= base.n_modes:
-            raise ValueError(f"n must be between 1 and {base.n_modes}, got {n}")
+            raise InputError(f"n must be between 1 and {base.n_modes}, got {n}")
         self._base, self._n = base, n
         self.omega = base.omega[:n].copy()
         self.length = base.length
@@ -72,9 +74,9 @@ class SimplySupportedModes(ModalBasis):
 
     def __init__(self, length: float, EI: float, mass_per_length: float, n_modes: int = 10):
         if length <= 0 or EI <= 0 or mass_per_length <= 0:
-            raise ValueError("length, EI and mass_per_length must be > 0")
+            raise InputError("length, EI and mass_per_length must be > 0")
         if n_modes < 1:
-            raise ValueError(f"n_modes must be >= 1, got {n_modes}")
+            raise InputError(f"n_modes must be >= 1, got {n_modes}")
         self.length = float(length)
         self.EI = float(EI)
         self.mass_per_length = float(mass_per_length)
@@ -93,7 +95,7 @@ class SimplySupportedModes(ModalBasis):
         elif deriv == 2:
             out = -(self._k[:, None] ** 2) * np.sin(kx)
         else:
-            raise ValueError(f"deriv must be 0, 1 or 2, got {deriv}")
+            raise InputError(f"deriv must be 0, 1 or 2, got {deriv}")
         out *= self._a
         out[:, (x < 0) | (x > self.length)] = 0.0
         return out

@@ -6,6 +6,7 @@ the seed's Tables 2 and 4 (rad/s) for comparison (docs/presets.md has the number
 """
 from __future__ import annotations
 
+from vbi_ros.errors import InputError
 from vbi_ros.physics.beam import Beam, HaunchPiece, UniformPiece
 from vbi_ros.physics.crack import Crack
 
@@ -116,7 +117,7 @@ def get_beam(name: str) -> Beam:
     try:
         builder = PRESETS[name]
     except (KeyError, TypeError):
-        raise ValueError(f"unknown preset {name!r}; known: {', '.join(PRESETS)}") from None
+        raise InputError(f"unknown preset {name!r}; known: {', '.join(PRESETS)}") from None
     beam = builder()
     beam.name = name
     return beam
@@ -125,5 +126,5 @@ def get_beam(name: str) -> Beam:
 def intact_name(name: str) -> str:
     """The intact counterpart of a preset name (``paper-ex2-3cracks`` -> ``paper-ex2-intact``)."""
     if name not in PRESETS:
-        raise ValueError(f"unknown preset {name!r}; known: {', '.join(PRESETS)}")
+        raise InputError(f"unknown preset {name!r}; known: {', '.join(PRESETS)}")
     return name.split("-")[0] + "-" + name.split("-")[1] + "-intact"

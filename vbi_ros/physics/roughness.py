@@ -30,6 +30,7 @@ from typing import Callable
 import numpy as np
 
 from vbi_ros import _cache
+from vbi_ros.errors import InputError
 
 ISO_N0 = 0.1  # cycle/m, ISO 8608 reference spatial frequency
 PAPER_N0 = 1.0 / (2.0 * np.pi)  # cycle/m, the paper's "discontinuity frequency"
@@ -78,9 +79,9 @@ def _normalise_name(name: str) -> str:
 def class_gd(road_class: str, convention: str = "iso8608", level: str = "geometric_mean") -> float:
     """``phi(n0)`` (m^3/cycle) of a named class at the convention's ``n0`` (see module doc)."""
     if convention not in CONVENTIONS:
-        raise ValueError(f"convention must be one of {sorted(CONVENTIONS)}, got {convention!r}")
+        raise InputError(f"convention must be one of {sorted(CONVENTIONS)}, got {convention!r}")
     if level not in LEVELS:
-        raise ValueError(f"level must be one of {list(LEVELS)}, got {level!r}")
+        raise InputError(f"level must be one of {list(LEVELS)}, got {level!r}")
     name = _normalise_name(road_class)
     if convention == "iso8608":
         key = PAPER_NAME_TO_ISO.get(name.lower(), name.upper())
@@ -91,12 +92,12 @@ def class_gd(road_class: str, convention: str = "iso8608", level: str = "geometr
         table = PAPER_TABLE1_CLASSES
         allowed = list(PAPER_TABLE1_CLASSES)
     if key not in table:
-        raise ValueError(
+        raise InputError(
             f"road class {road_class!r} is not defined in convention {convention!r} "
             f"(allowed: {', '.join(allowed)})")
     value = table[key][LEVELS.index(level)]
     if value is None:
-        raise ValueError(f"class {road_class!r} has no {level} bound in {convention!r}; "
+        raise InputError(f"class {road_class!r} has no {level} bound in {convention!r}; "
                          f"use level='geometric_mean'")
     return float(value)
 
@@ -104,14 +105,14 @@ def class_gd(road_class: str, convention: str = "iso8608", level: str = "geometr
 def convert_gd(gd: float, n0_from: float, n0_to: float) -> float:
     """Re-reference a waviness-2 PSD value: ``Gd(n0_to) = Gd(n0_from) (n0_from / n0_to)**2``."""
     if n0_from <= 0 or n0_to <= 0:
-        raise ValueError("reference spatial frequencies n0 must be > 0 cycle/m")
+        raise InputError("reference spatial frequencies n0 must be > 0 cycle/m")
     return float(gd) * (n0_from / n0_to) ** 2
 
 
 def iso_class_of(gd_at_0p1: float) -> str:
     """ISO 8608 class letter whose ``Gd(0.1)`` range holds ``gd_at_0p1`` (m^3/cycle)."""
     if not gd_at_0p1 > 0:
-        raise ValueError(f"Gd(n0) must be > 0 m^3/cycle, got {gd_at_0p1}")
+        raise InputError(f"Gd(n0) must be > 0 m^3/cycle, got {gd_at_0p1}")
     for letter, (_, _, upper) in ISO8608_CLASSES.items():
         if upper is None or gd_at_0p1 < upper:
             return letter
@@ -128,9 +129,9 @@ def _seed_to_rng(seed) -> np.random.Generator:
         return seed
     if isinstance(seed, (np.random.SeedSequence, int, np.integer)) and not isinstance(seed, bool):
         if isinstance(seed, (int, np.integer)) and seed < 0:
-            raise ValueError(f"seed must be a non-negative int, got {seed}")
+            raise InputError(f"seed must be a non-negative int, got {seed}")
         return np.random.default_rng(seed)
-    raise ValueError(f"seed must be an int >= 0, a numpy SeedSequence or Generator, got {seed!r}")
+    raise InputError(f"seed must be an int >= 0, a numpy SeedSequence or Generator, got {seed!r}")
 
 
 def _half_width_for_coherence(rho: np.ndarray) -> np.ndarray:
@@ -166,7 +167,7 @@ class SmoothRoad:
     @staticmethod
     def _zeros(x, track):
         if track not in TRACKS:
-            raise ValueError(f"track must be one of {list(TRACKS)}, got {track!r}")
+            raise InputError(f"track must be one of {list(TRACKS)}, got {track!r}")
         x = np.asarray(x, dtype=float)
         return 0.0 if x.ndim == 0 else np.zeros(x.shape)
 
@@ -273,12 +274,12 @@ class RoadProfile:
                  dx: float = DEFAULT_DX, seed=0,
                  correlation: float | Callable[[np.ndarray], np.ndarray] = 0.0):
         if convention not in CONVENTIONS:
-            raise ValueError(f"convention must be one of {sorted(CONVENTIONS)}, got {convention!r}")
+            raise InputError(f"convention must be one of {sorted(CONVENTIONS)}, got {convention!r}")
         if (road_class is None) == (phi0 is None):
-            raise ValueError("give exactly one of road_class (e.g. 'B') or phi0 (m^3/cycle)")
+            raise InputError("give exactly one of road_class (e.g. 'B') or phi0 (m^3/cycle)")
         if road_class is not None:
             if n0 is not None:
-                raise ValueError("n0 is fixed by the convention when road_class is given; "
+                raise InputError("n0 is fixed by the convention when road_class is given; "
                                  "pass phi0 with n0 for an explicit PSD level")
             n0 = CONVENTIONS[convention]
             phi0 = class_gd(road_class, convention, level)
@@ -286,20 +287,20 @@ class RoadProfile:
             n0 = CONVENTIONS[convention] if n0 is None else float(n0)
             phi0 = float(phi0)
             if not (np.isfinite(phi0) and phi0 >= 0):
-                raise ValueError(f"phi0 must be a finite PSD value >= 0 m^3/cycle, got {phi0}")
+                raise InputError(f"phi0 must be a finite PSD value >= 0 m^3/cycle, got {phi0}")
             if not (np.isfinite(n0) and n0 > 0):
-                raise ValueError(f"n0 must be > 0 cycle/m, got {n0}")
+                raise InputError(f"n0 must be > 0 cycle/m, got {n0}")
         for name, v in (("x_min", x_min), ("x_max", x_max), ("n1", n1), ("n2", n2), ("dx", dx)):
             if not np.isfinite(v):
-                raise ValueError(f"{name} must be finite, got {v}")
+                raise InputError(f"{name} must be finite, got {v}")
         if not x_max > x_min:
-            raise ValueError(f"x_max must be > x_min (m), got x_min={x_min}, x_max={x_max}")
+            raise InputError(f"x_max must be > x_min (m), got x_min={x_min}, x_max={x_max}")
         if not 0 < n1 < n2:
-            raise ValueError(f"cut-offs must satisfy 0 < n1 < n2 (cycle/m), got n1={n1}, n2={n2}")
+            raise InputError(f"cut-offs must satisfy 0 < n1 < n2 (cycle/m), got n1={n1}, n2={n2}")
         if not dx > 0:
-            raise ValueError(f"dx must be > 0 m, got {dx}")
+            raise InputError(f"dx must be > 0 m, got {dx}")
         if not n2 < 0.5 / dx:
-            raise ValueError(f"n2 = {n2} cycle/m is not below the grid Nyquist 1/(2 dx) = "
+            raise InputError(f"n2 = {n2} cycle/m is not below the grid Nyquist 1/(2 dx) = "
                              f"{0.5 / dx:g} cycle/m; reduce dx")
 
         self.convention = convention
@@ -331,7 +332,7 @@ class RoadProfile:
         else:
             rho = np.full(k.shape, float(correlation))
         if not np.all(np.isfinite(rho) & (rho >= 0.0) & (rho <= 1.0)):
-            raise ValueError("correlation (left/right coherence) must lie in [0, 1]")
+            raise InputError("correlation (left/right coherence) must lie in [0, 1]")
         self.correlation = correlation
         self._coherence = rho
         delta = _half_width_for_coherence(rho) * u
@@ -404,15 +405,15 @@ class RoadProfile:
     @staticmethod
     def _check_track(track):
         if track not in TRACKS:
-            raise ValueError(f"track must be one of {list(TRACKS)}, got {track!r}")
+            raise InputError(f"track must be one of {list(TRACKS)}, got {track!r}")
 
     def _locate(self, x, track):
         if track not in TRACKS:
-            raise ValueError(f"track must be one of {list(TRACKS)}, got {track!r}")
+            raise InputError(f"track must be one of {list(TRACKS)}, got {track!r}")
         x = np.asarray(x, dtype=float)
         if x.size and not (x.min() >= self.x_min and x.max() <= self.x_max):
             bad = x[~((x >= self.x_min) & (x <= self.x_max))].ravel()[0]
-            raise ValueError(f"x = {bad} m is outside the road profile range "
+            raise InputError(f"x = {bad} m is outside the road profile range "
                              f"[{self.x_min}, {self.x_max}] m")
         s = (x - self.x_min) / self.dx
         i = np.minimum(s.astype(np.intp), self.n_grid - 1)

@@ -27,6 +27,8 @@ from typing import NamedTuple
 import numpy as np
 from scipy.linalg.lapack import dgesv as _dgesv  # type: ignore[import-untyped]
 
+from vbi_ros.errors import InputError
+
 from . import _kernel
 from ._piecewise import BeamModes, Pieces
 from .modal_basis import ModalBasis
@@ -57,19 +59,19 @@ class VehicleRun:
 
     def __post_init__(self):
         if not isinstance(self.model, VehicleModel):
-            raise ValueError(f"VehicleRun.model must be a VehicleModel, got {type(self.model).__name__}")
+            raise InputError(f"VehicleRun.model must be a VehicleModel, got {type(self.model).__name__}")
         if not (np.isfinite(self.speed) and self.speed > 0):
-            raise ValueError(f"VehicleRun.speed must be finite and > 0 (m/s), got {self.speed}")
+            raise InputError(f"VehicleRun.speed must be finite and > 0 (m/s), got {self.speed}")
         if not (np.isfinite(self.entry_time) and self.entry_time >= 0):
-            raise ValueError(f"VehicleRun.entry_time must be finite and >= 0 (s), got {self.entry_time}")
+            raise InputError(f"VehicleRun.entry_time must be finite and >= 0 (s), got {self.entry_time}")
         if self.direction not in (1, -1):
-            raise ValueError(f"VehicleRun.direction must be +1 or -1, got {self.direction}")
+            raise InputError(f"VehicleRun.direction must be +1 or -1, got {self.direction}")
         if not (np.isfinite(self.approach) and self.approach >= 0):
-            raise ValueError(f"VehicleRun.approach must be finite and >= 0 (m), got {self.approach}")
+            raise InputError(f"VehicleRun.approach must be finite and >= 0 (m), got {self.approach}")
         if self.runout is None:
             self.runout = self.approach
         if not (np.isfinite(self.runout) and self.runout >= 0):
-            raise ValueError(f"VehicleRun.runout must be finite and >= 0 (m), got {self.runout}")
+            raise InputError(f"VehicleRun.runout must be finite and >= 0 (m), got {self.runout}")
 
     # --- kinematics (bridge length needed to place the entry/exit ends) ---
     def x_ref(self, t, length: float):
@@ -151,7 +153,7 @@ class History:
 
 def _coord(of: str) -> str:
     if of not in ("q", "qd", "qdd"):
-        raise ValueError(f"of must be 'q', 'qd' or 'qdd', got {of!r}")
+        raise InputError(f"of must be 'q', 'qd' or 'qdd', got {of!r}")
     return of
 
 
@@ -216,7 +218,7 @@ def kernel_tables(runs: Sequence[VehicleRun], modes: ModalBasis, Lg: np.ndarray,
             try:
                 Ainv = np.linalg.inv(Av)
             except np.linalg.LinAlgError:
-                raise ValueError(f"vehicle {iv}: effective matrix is singular (check the "
+                raise InputError(f"vehicle {iv}: effective matrix is singular (check the "
                                  "vehicle parameters)") from None
             AiC, AiK = Ainv @ m.C, Ainv @ m.K
             ag = Ainv @ m.gravity
@@ -284,27 +286,27 @@ class CoupledSolver:
                  damping: float | np.ndarray = 0.0, dt: float = 1e-3, beta: float = 0.25,
                  gamma: float = 0.5, q0=None, qd0=None, backend: str = "auto", kinks=()):
         if not isinstance(modes, ModalBasis):
-            raise ValueError(f"modes must be a ModalBasis, got {type(modes).__name__}")
+            raise InputError(f"modes must be a ModalBasis, got {type(modes).__name__}")
         if backend not in BACKENDS:
-            raise ValueError(f"backend must be one of {BACKENDS}, got {backend!r}")
+            raise InputError(f"backend must be one of {BACKENDS}, got {backend!r}")
         if backend == "numba" and not _kernel.AVAILABLE:
-            raise ValueError("backend 'numba' needs numba (a dependency of vbi_ros: pip install numba); "
+            raise InputError("backend 'numba' needs numba (a dependency of vbi_ros: pip install numba); "
                              "use 'numpy' or 'auto'")
         self.backend = "numba" if backend == "numba" or (backend == "auto" and _kernel.AVAILABLE) \
             else "numpy"
         self._use_kernel = self.backend == "numba"
         if not (np.isfinite(dt) and dt > 0):
-            raise ValueError(f"dt must be finite and > 0 (s), got {dt}")
+            raise InputError(f"dt must be finite and > 0 (s), got {dt}")
         if not (0.0 <= beta <= 0.5 and 0.5 <= gamma <= 1.0):
-            raise ValueError(f"Newmark parameters need 0 <= beta <= 0.5 and 0.5 <= gamma <= 1, "
+            raise InputError(f"Newmark parameters need 0 <= beta <= 0.5 and 0.5 <= gamma <= 1, "
                              f"got beta={beta}, gamma={gamma}")
         for nm in ("elevation", "slope", "curvature"):
             if road is not None and not callable(getattr(road, nm, None)):
-                raise ValueError(f"road must be None or have elevation/slope/curvature(x, track); missing {nm}")
+                raise InputError(f"road must be None or have elevation/slope/curvature(x, track); missing {nm}")
         vehicles = list(vehicles)
         for v in vehicles:
             if not isinstance(v, VehicleRun):
-                raise ValueError(f"vehicles must be VehicleRun objects, got {type(v).__name__}")
+                raise InputError(f"vehicles must be VehicleRun objects, got {type(v).__name__}")
         self.modes, self.road, self.runs = modes, road, vehicles
         self.dt, self.beta, self.gamma = float(dt), float(beta), float(gamma)
         self.length = float(modes.length)
@@ -313,9 +315,9 @@ class CoupledSolver:
         zeta = np.broadcast_to(np.asarray(damping, float), om.shape).copy() \
             if np.ndim(damping) == 0 or np.shape(damping) == om.shape else None
         if zeta is None:
-            raise ValueError(f"damping must be a scalar or have {n} entries (one per mode), got shape {np.shape(damping)}")
+            raise InputError(f"damping must be a scalar or have {n} entries (one per mode), got shape {np.shape(damping)}")
         if not np.all((zeta >= 0) & (zeta < 1)):
-            raise ValueError("damping ratios must be in [0, 1)")
+            raise InputError("damping ratios must be in [0, 1)")
         self.omega, self.zeta, self.n_modes = om, zeta, n
         self._c_b, self._k_b = 2 * zeta * om, om**2
 
@@ -652,7 +654,7 @@ class CoupledSolver:
         rhs[n:] = Ry
         _, _, a, info = _dgesv(A, rhs, overwrite_a=1, overwrite_b=0)
         if info != 0:
-            raise ValueError(f"coupled effective matrix is singular at t = {self.t:.6g} s (check "
+            raise InputError(f"coupled effective matrix is singular at t = {self.t:.6g} s (check "
                              "the vehicle parameters)")
         aq, ay = a[:n], a[n:]
         # contact forces at the new state: F is linear in the accelerations
@@ -704,7 +706,7 @@ class CoupledSolver:
         """Take ``n_steps`` steps; return the states after each (times t + dt ... t + n dt)."""
         n_steps = int(n_steps)
         if n_steps < 0:
-            raise ValueError(f"n_steps must be >= 0, got {n_steps}")
+            raise InputError(f"n_steps must be >= 0, got {n_steps}")
         T, Q, QD, QDD, Y, YD, YDD, F, XW, XV, ACT = self._history_arrays(n_steps)
         if self._use_kernel:
             self._advance_kernel(n_steps, T, Q, QD, QDD, Y, YD, YDD, F, XW, XV, ACT)
@@ -783,7 +785,7 @@ class CoupledSolver:
                 k0, k1, i, chunk, wact, vact,
                 kt.nder, kt.newmark, kt.modal, kt.vehicles, state, rows, self._solve_path)
             if bad >= 0:
-                raise ValueError(f"coupled effective matrix is singular at t = "
+                raise InputError(f"coupled effective matrix is singular at t = "
                                  f"{(self._b0 + bad) * dt:.6g} s (check the vehicle parameters)")
             m = k1 - k0
             self._step_index = s + m - 1

@@ -37,6 +37,7 @@ import numpy as np
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
+from vbi_ros.errors import InputError
 from vbi_ros.physics._mesh import build_mesh
 from vbi_ros.physics._piecewise import BeamModes
 from vbi_ros.physics._residual import ResidualTable
@@ -67,21 +68,21 @@ class StaticInfluence:
         x = np.atleast_1d(np.asarray(x, float))
         kinds = list(kinds)
         if len(kinds) != len(x):
-            raise ValueError("x and kinds must have the same length")
+            raise InputError("x and kinds must have the same length")
         L = beam.length
         tol = 1e-9 * L
         for xs, k in zip(x, kinds):
             if k not in KINDS:
-                raise ValueError(f"influence kind must be one of {KINDS}, got {k!r}")
+                raise InputError(f"influence kind must be one of {KINDS}, got {k!r}")
             if not (np.isfinite(xs) and -tol <= xs <= L + tol):
-                raise ValueError(f"influence point x = {xs!r} m is off the beam [0, {L:g}] m")
+                raise InputError(f"influence point x = {xs!r} m is off the beam [0, {L:g}] m")
         x = np.clip(x, 0.0, L)
         # a rigid body (cracks are finite springs) is held by two vertical restraints or one
         # vertical and one rotational
         n_w = sum(1 for s in beam.support_specs)
         n_r = sum(1 for s in beam.support_specs if s.kind == "fixed" or s.k_rot)
         if n_w < 2 and n_r < 1:
-            raise ValueError("the supports do not hold the beam: it can move as a rigid body "
+            raise InputError("the supports do not hold the beam: it can move as a rigid body "
                              "(add supports or springs)")
         self.beam, self.x, self.kinds, self.length = beam, x, tuple(kinds), L
         crack_x = np.array([c.x for c in beam.cracks], float)
@@ -173,7 +174,7 @@ class StaticInfluence:
         except RuntimeError:
             sol = None
         if sol is None or not np.all(np.isfinite(sol)):
-            raise ValueError("the supports do not hold the beam: it can move as a rigid body "
+            raise InputError("the supports do not hold the beam: it can move as a rigid body "
                              "(add supports or springs)")
         U = np.zeros((mesh.n_dof, len(x)))
         U[mesh.free] = sol[:nf]

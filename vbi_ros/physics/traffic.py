@@ -48,6 +48,7 @@ from functools import cached_property
 import numpy as np
 from scipy import special, stats
 
+from vbi_ros.errors import InputError
 from vbi_ros.physics._numeric import finite as _finite
 from vbi_ros.physics.vehicles import G, Truck7DOF
 
@@ -68,7 +69,7 @@ _DAY = 86400.0
 def _positive(name: str, value, allow_zero: bool = False) -> float:
     v = _finite(name, value)
     if v < 0 or (v == 0 and not allow_zero):
-        raise ValueError(f"{name} must be {'>= 0' if allow_zero else '> 0'}, got {value!r}")
+        raise InputError(f"{name} must be {'>= 0' if allow_zero else '> 0'}, got {value!r}")
     return v
 
 
@@ -79,7 +80,7 @@ class _Dist:
     """A scalar distribution, optionally truncated to ``[low, high]``, sampled from uniforms by
     the inverse CDF (one uniform per value, so draws stay aligned whatever the distribution).
 
-    Subclasses raise ValueError (one line) for non-finite or out-of-range parameters,
+    Subclasses raise InputError (one line) for non-finite or out-of-range parameters,
     ``low >= high``, or a truncation interval holding no probability.
     """
 
@@ -93,10 +94,10 @@ class _Dist:
         lo = -math.inf if self.low is None else _finite(f"{label} low", self.low)
         hi = math.inf if self.high is None else _finite(f"{label} high", self.high)
         if not lo < hi:
-            raise ValueError(f"{label}: low must be < high, got low={self.low!r}, high={self.high!r}")
+            raise InputError(f"{label}: low must be < high, got low={self.low!r}, high={self.high!r}")
         fr = self._frozen()
         if not fr.cdf(hi) - fr.cdf(lo) > 1e-12:
-            raise ValueError(f"{label}: the truncation [{lo:g}, {hi:g}] holds no probability")
+            raise InputError(f"{label}: the truncation [{lo:g}, {hi:g}] holds no probability")
         return lo, hi
 
     @cached_property
@@ -198,7 +199,7 @@ class LogNormal(_Dist):
         object.__setattr__(self, "mu_x", _positive("lognormal mean", self.mu_x))
         object.__setattr__(self, "std", _positive("lognormal std", self.std))
         if self.low is not None and self.low < 0:
-            raise ValueError(f"lognormal distribution: low must be >= 0, got {self.low!r}")
+            raise InputError(f"lognormal distribution: low must be >= 0, got {self.low!r}")
         self._check_bounds("lognormal distribution")
 
     @property
@@ -237,7 +238,7 @@ class Uniform(_Dist):
         object.__setattr__(self, "low", _finite("uniform low", self.low))
         object.__setattr__(self, "high", _finite("uniform high", self.high))
         if not self.low < self.high:
-            raise ValueError(f"uniform distribution: low must be < high, got {self.low!r}, "
+            raise InputError(f"uniform distribution: low must be < high, got {self.low!r}, "
                              f"{self.high!r}")
 
     def _frozen(self):
@@ -303,7 +304,7 @@ class CarTemplate:
 
     def __post_init__(self):
         if not 0 < self.unsprung_fraction < 1:
-            raise ValueError(f"car template {self.name!r}: unsprung_fraction must be in (0, 1), "
+            raise InputError(f"car template {self.name!r}: unsprung_fraction must be in (0, 1), "
                              f"got {self.unsprung_fraction!r}")
         _positive(f"car template {self.name!r}: body_frequency (Hz)", self.body_frequency)
         _positive(f"car template {self.name!r}: body_damping_ratio", self.body_damping_ratio,
@@ -352,7 +353,7 @@ class TruckTemplate:
         object.__setattr__(self, "base", tuple(sorted(dict(self.base).items())))
         unknown = set(dict(self.base)) - set(inspect.signature(Truck7DOF).parameters)
         if unknown:
-            raise ValueError(f"truck template {self.name!r}: unknown Truck7DOF keywords "
+            raise InputError(f"truck template {self.name!r}: unknown Truck7DOF keywords "
                              f"{sorted(unknown)}")
         _check_mass_speed(self)
 
@@ -378,15 +379,15 @@ def _check_mass_speed(t):
     lo_m = t.gross_mass.low if t.gross_mass.low is not None else (
         t.gross_mass.value if isinstance(t.gross_mass, Fixed) else None)
     if isinstance(t.gross_mass, Normal) and (lo_m is None or lo_m <= 0):
-        raise ValueError(f"template {t.name!r}: a normal gross mass needs low > 0 (kg)")
+        raise InputError(f"template {t.name!r}: a normal gross mass needs low > 0 (kg)")
     if lo_m is not None and lo_m <= 0:
-        raise ValueError(f"template {t.name!r}: gross mass must be > 0 kg, got low={lo_m!r}")
+        raise InputError(f"template {t.name!r}: gross mass must be > 0 kg, got low={lo_m!r}")
     lo_v = t.speed.low if t.speed.low is not None else (
         t.speed.value if isinstance(t.speed, Fixed) else None)
     if isinstance(t.speed, LogNormal) and lo_v is None:
         return                                     # positive by construction
     if lo_v is None or lo_v <= 0:
-        raise ValueError(f"template {t.name!r}: speeds must be > 0 m/s: give the speed "
+        raise InputError(f"template {t.name!r}: speeds must be > 0 m/s: give the speed "
                          f"distribution low > 0 (got {lo_v!r})")
 
 
@@ -405,15 +406,15 @@ class Fleet:
     def __post_init__(self):
         t, w = tuple(self.templates), tuple(float(x) for x in self.weights)
         if not t or len(t) != len(w):
-            raise ValueError(f"fleet: give one weight per template ({len(t)} templates, "
+            raise InputError(f"fleet: give one weight per template ({len(t)} templates, "
                              f"{len(w)} weights)")
         if any(not math.isfinite(x) or x < 0 for x in w):
-            raise ValueError(f"fleet: weights must be finite and >= 0, got {list(w)}")
+            raise InputError(f"fleet: weights must be finite and >= 0, got {list(w)}")
         if sum(w) <= 0:
-            raise ValueError("fleet: the weights sum to zero; give at least one weight > 0")
+            raise InputError("fleet: the weights sum to zero; give at least one weight > 0")
         names = [x.name for x in t]
         if len(set(names)) != len(names):
-            raise ValueError(f"fleet: template names must be unique, got {names}")
+            raise InputError(f"fleet: template names must be unique, got {names}")
         object.__setattr__(self, "templates", t)
         object.__setattr__(self, "weights", w)
 
@@ -472,32 +473,32 @@ class RateProfile:
     def __post_init__(self):
         given = [x is not None for x in (self.rate, self.hourly, self.table)]
         if sum(given) != 1:
-            raise ValueError("rate profile: give exactly one of rate, hourly (24 values), table "
+            raise InputError("rate profile: give exactly one of rate, hourly (24 values), table "
                              "((hour, rate) pairs)")
         sh = _finite("start_hour", self.start_hour)
         if not 0 <= sh < 24:
-            raise ValueError(f"start_hour must be in [0, 24), got {self.start_hour!r}")
+            raise InputError(f"start_hour must be in [0, 24), got {self.start_hour!r}")
         if self.rate is not None:
             _positive("rate (vehicles/hour)", self.rate)
         if self.hourly is not None:
             h = np.asarray(self.hourly, dtype=float)
             if h.shape != (24,):
-                raise ValueError(f"hourly profile: give 24 values (vehicles/hour), got {h.size}")
+                raise InputError(f"hourly profile: give 24 values (vehicles/hour), got {h.size}")
             if np.any(~np.isfinite(h)) or np.any(h < 0) or h.sum() <= 0:
-                raise ValueError("hourly profile: rates must be finite, >= 0 and not all 0 "
+                raise InputError("hourly profile: rates must be finite, >= 0 and not all 0 "
                                  "(vehicles/hour)")
             object.__setattr__(self, "hourly", tuple(h))
         if self.table is not None:
             tb = np.asarray(self.table, dtype=float)
             if tb.ndim != 2 or tb.shape[1] != 2 or len(tb) < 1:
-                raise ValueError("rate table: give (hour, rate) pairs")
+                raise InputError("rate table: give (hour, rate) pairs")
             hrs, r = tb[:, 0], tb[:, 1]
             if np.any(~np.isfinite(tb)) or np.any(hrs < 0) or np.any(hrs >= 24):
-                raise ValueError("rate table: hours must be finite and in [0, 24)")
+                raise InputError("rate table: hours must be finite and in [0, 24)")
             if np.any(np.diff(hrs) <= 0):
-                raise ValueError("rate table: hours must increase strictly")
+                raise InputError("rate table: hours must increase strictly")
             if np.any(r < 0) or r.sum() <= 0:
-                raise ValueError("rate table: rates must be >= 0 and not all 0 (vehicles/hour)")
+                raise InputError("rate table: rates must be >= 0 and not all 0 (vehicles/hour)")
             object.__setattr__(self, "table", tuple(map(tuple, tb)))
 
     def per_hour(self, t) -> np.ndarray:
@@ -593,14 +594,14 @@ class Lane:
 
     def __post_init__(self):
         if not isinstance(self.name, str) or not self.name:
-            raise ValueError(f"lane name must be a non-empty string, got {self.name!r}")
+            raise InputError(f"lane name must be a non-empty string, got {self.name!r}")
         if self.direction not in (1, -1):
-            raise ValueError(f"lane {self.name!r}: direction must be +1 or -1, got {self.direction!r}")
+            raise InputError(f"lane {self.name!r}: direction must be +1 or -1, got {self.direction!r}")
         h = _positive(f"lane {self.name!r}: min_headway (s)", self.min_headway, allow_zero=True)
         if self.no_overtaking is not None:
             _positive(f"lane {self.name!r}: no_overtaking distance (m)", self.no_overtaking)
         if self.rate.max_per_hour / _SECONDS_PER_HOUR * h >= 1.0:
-            raise ValueError(f"lane {self.name!r}: peak rate {self.rate.max_per_hour:g} veh/h "
+            raise InputError(f"lane {self.name!r}: peak rate {self.rate.max_per_hour:g} veh/h "
                              f"reaches the capacity 3600/min_headway = {3600 / h:g} veh/h; lower "
                              f"the rate or min_headway ({h:g} s)")
 
@@ -714,12 +715,12 @@ class TrafficStream:
     def __init__(self, lanes: Sequence[Lane], seed: int = 0):
         lanes = tuple(lanes)
         if not lanes:
-            raise ValueError("traffic: give at least one lane")
+            raise InputError("traffic: give at least one lane")
         names = [ln.name for ln in lanes]
         if len(set(names)) != len(names):
-            raise ValueError(f"traffic: lane names must be unique, got {names}")
+            raise InputError(f"traffic: lane names must be unique, got {names}")
         if not isinstance(seed, (int, np.integer)) or isinstance(seed, bool) or seed < 0:
-            raise ValueError(f"traffic seed must be an integer >= 0, got {seed!r}")
+            raise InputError(f"traffic seed must be an integer >= 0, got {seed!r}")
         self.lanes = lanes
         self.seed = int(seed)
         self._streams = [_LaneStream(ln, np.random.SeedSequence(self.seed, spawn_key=(k,)))
@@ -729,10 +730,10 @@ class TrafficStream:
     def window(self, t0: float, t1: float) -> list[Arrival]:
         """Arrivals with ``t0 <= time < t1`` (s), in time order."""
         if t0 != self._t:
-            raise ValueError(f"traffic window must start where the last one ended "
+            raise InputError(f"traffic window must start where the last one ended "
                              f"(t0 = {self._t:g} s), got t0 = {t0!r}")
         if not t1 >= t0:
-            raise ValueError(f"traffic window end must be >= its start, got [{t0!r}, {t1!r}]")
+            raise InputError(f"traffic window end must be >= its start, got [{t0!r}, {t1!r}]")
         out: list[Arrival] = []
         while True:
             k = min(range(len(self._streams)), key=lambda i: (self._streams[i].pending.time, i))

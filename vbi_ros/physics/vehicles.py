@@ -26,6 +26,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from vbi_ros.errors import InputError
+
 #: standard gravity, m/s^2 (acts along -z)
 G = 9.80665
 
@@ -59,19 +61,19 @@ class Wheel:
 
     def __post_init__(self):
         if self.track not in TRACKS:
-            raise ValueError(f"wheel {self.name!r}: track must be one of {TRACKS}, got {self.track!r}")
+            raise InputError(f"wheel {self.name!r}: track must be one of {TRACKS}, got {self.track!r}")
         for nm in ("dx", "dy", "c_tyre", "mass_rigid", "force"):
             if not np.isfinite(getattr(self, nm)):
-                raise ValueError(f"wheel {self.name!r}: {nm} must be finite, got {getattr(self, nm)}")
+                raise InputError(f"wheel {self.name!r}: {nm} must be finite, got {getattr(self, nm)}")
         if not self.k_tyre > 0:
-            raise ValueError(f"wheel {self.name!r}: k_tyre must be > 0 (np.inf = rigid), got {self.k_tyre}")
+            raise InputError(f"wheel {self.name!r}: k_tyre must be > 0 (np.inf = rigid), got {self.k_tyre}")
         if self.c_tyre < 0 or self.mass_rigid < 0:
-            raise ValueError(f"wheel {self.name!r}: c_tyre and mass_rigid must be >= 0")
+            raise InputError(f"wheel {self.name!r}: c_tyre and mass_rigid must be >= 0")
         L = np.asarray(self.L, dtype=float).reshape(-1)
         object.__setattr__(self, "L", L)
         if not np.isfinite(self.k_tyre):
             if np.any(L != 0.0) or self.c_tyre != 0.0:
-                raise ValueError(f"wheel {self.name!r}: a rigid contact (k_tyre=inf) cannot attach to "
+                raise InputError(f"wheel {self.name!r}: a rigid contact (k_tyre=inf) cannot attach to "
                                  "vehicle DOFs or carry tyre damping; give a finite k_tyre")
 
     @property
@@ -119,14 +121,14 @@ class VehicleModel:
         for nm in ("M", "C", "K"):
             a = getattr(self, nm)
             if a.shape != (n, n):
-                raise ValueError(f"{type(self).__name__}.{nm} must be ({n}, {n}), got {a.shape}")
+                raise InputError(f"{type(self).__name__}.{nm} must be ({n}, {n}), got {a.shape}")
         if self.gravity.shape != (n,):
-            raise ValueError(f"{type(self).__name__}.gravity must be ({n},)")
+            raise InputError(f"{type(self).__name__}.gravity must be ({n},)")
         for w in self.wheels:
             if w.L.shape != (n,):
-                raise ValueError(f"wheel {w.name!r}: L must have {n} entries, got {w.L.shape}")
+                raise InputError(f"wheel {w.name!r}: L must have {n} entries, got {w.L.shape}")
         if not self.wheels:
-            raise ValueError(f"{type(self).__name__} needs at least one wheel")
+            raise InputError(f"{type(self).__name__} needs at least one wheel")
 
     @property
     def wheel_dx(self) -> np.ndarray:
@@ -148,7 +150,7 @@ class VehicleModel:
         direction, which decides where the wheels are (``x + direction*dx``) and which side is left.
         """
         if direction not in (1, -1):
-            raise ValueError(f"direction must be +1 or -1, got {direction}")
+            raise InputError(f"direction must be +1 or -1, got {direction}")
         if self.ndof == 0:
             return np.zeros(0)
         rhs = self.gravity.copy()
@@ -161,7 +163,7 @@ class VehicleModel:
         try:
             return np.linalg.solve(A, rhs)
         except np.linalg.LinAlgError:
-            raise ValueError(f"{type(self).__name__}: stiffness with tyres is singular; every DOF "
+            raise InputError(f"{type(self).__name__}: stiffness with tyres is singular; every DOF "
                              "must be held by a spring") from None
 
     def static_contact_forces(self, road=None, x: float = 0.0, direction: int = 1) -> np.ndarray:
@@ -181,7 +183,7 @@ def _pos(name: str, value: float, allow_zero: bool = False) -> float:
     value = float(value)
     ok = value >= 0 if allow_zero else value > 0
     if not (np.isfinite(value) and ok):
-        raise ValueError(f"{name} must be finite and {'>= 0' if allow_zero else '> 0'}, got {value}")
+        raise InputError(f"{name} must be finite and {'>= 0' if allow_zero else '> 0'}, got {value}")
     return value
 
 
@@ -196,9 +198,9 @@ class MovingForce(VehicleModel):
         P = np.atleast_1d(np.asarray(P, dtype=float))
         dx = np.zeros_like(P) if dx is None else np.atleast_1d(np.asarray(dx, dtype=float))
         if P.shape != dx.shape or P.ndim != 1 or len(P) == 0:
-            raise ValueError(f"MovingForce: P and dx must be equal-length 1-D, got {P.shape} and {dx.shape}")
+            raise InputError(f"MovingForce: P and dx must be equal-length 1-D, got {P.shape} and {dx.shape}")
         if not np.all(np.isfinite(P)):
-            raise ValueError("MovingForce: P must be finite (N)")
+            raise InputError("MovingForce: P must be finite (N)")
         self.P = P
         self.dof_names = []
         self.M = self.C = self.K = np.zeros((0, 0))
@@ -243,7 +245,7 @@ class SprungMass(VehicleModel):
         c_tyre = _pos("SprungMass c_tyre (N s/m)", c_tyre, allow_zero=True)
         if k_tyre is None:
             if c_tyre:
-                raise ValueError("SprungMass: c_tyre needs k_tyre (a tyre spring)")
+                raise InputError("SprungMass: c_tyre needs k_tyre (a tyre spring)")
             self.dof_names = ["body_bounce"]
             self.M = np.array([[self.m_body]])
             self.C = np.zeros((1, 1))
@@ -254,7 +256,7 @@ class SprungMass(VehicleModel):
         else:
             k_tyre = _pos("SprungMass k_tyre (N/m)", k_tyre)
             if self.m_unsprung == 0:
-                raise ValueError("SprungMass: k_tyre needs m_unsprung > 0 (springs in series "
+                raise InputError("SprungMass: k_tyre needs m_unsprung > 0 (springs in series "
                                  "through a massless node are not supported)")
             self.dof_names = ["body_bounce", "axle_bounce"]
             self.M = np.diag([self.m_body, self.m_unsprung])
@@ -311,7 +313,7 @@ class Truck7DOF(VehicleModel):
             p[nm] = _pos(f"Truck7DOF {nm}", v, allow_zero=True)
         p["s_rear"] = p["s_front"] if s_rear is None else _pos("Truck7DOF s_rear", s_rear)
         if tyre_stiffness_per not in ("axle", "wheel"):
-            raise ValueError(f"Truck7DOF tyre_stiffness_per must be 'axle' or 'wheel', got {tyre_stiffness_per!r}")
+            raise InputError(f"Truck7DOF tyre_stiffness_per must be 'axle' or 'wheel', got {tyre_stiffness_per!r}")
         p["tyre_stiffness_per"] = tyre_stiffness_per
         for i, (nm, v) in enumerate([("I_roll_axle_front", I_roll_axle_front),
                                      ("I_roll_axle_rear", I_roll_axle_rear)]):

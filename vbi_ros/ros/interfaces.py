@@ -27,9 +27,9 @@ def string_list_parameter(node, name: str) -> list[str]:
 
 def as_number(name: str, value) -> float:
     """``value`` of parameter ``name`` as a float: an integer or a double (``-p x:=5`` gives
-    an INTEGER, ``-p x:=5.0`` a DOUBLE; both mean 5), anything else is a ValueError."""
+    an INTEGER, ``-p x:=5.0`` a DOUBLE; both mean 5), anything else is a ConfigError."""
     if isinstance(value, bool) or not isinstance(value, (int, float)):
-        raise ValueError(f"parameter '{name}' must be a number (integer or double), "
+        raise ConfigError(f"parameter '{name}' must be a number (integer or double), "
                          f"got {value!r}")
     return float(value)
 

@@ -39,9 +39,8 @@ from rclpy.qos import QoSProfile
 
 from vbi_ros.bags.cdr import FixedEncoder, read_strings
 from vbi_ros.bags.contract import load_contract
-from vbi_ros.errors import ConfigError
 from vbi_ros.ros.interfaces import declare_number, get_message, string_list_parameter
-from vbi_ros.ros.process import run_node
+from vbi_ros.ros.process import report_failure, run_node
 from vbi_ros.ros.qos import qos_from_dict
 from vbi_ros.shm.config import MonitorConfig
 from vbi_ros.shm.identify import require_pyoma2
@@ -278,12 +277,7 @@ def _run(node: MonitorNode, stopped) -> int:
         executor.spin_once(timeout_sec=0.1)
     node.close()
     if node.failed is not None:
-        if isinstance(node.failed, ConfigError):
-            print(f"monitor_node: error: {node.failed}", file=sys.stderr)
-            return 2
-        print(f"monitor_node: failed: {type(node.failed).__name__}: {node.failed}",
-              file=sys.stderr)
-        return 1
+        return report_failure("monitor_node", node.failed)
     print(f"monitor_node: published {node.results} window results", file=sys.stderr)
     return 0
 

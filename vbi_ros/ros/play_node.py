@@ -27,7 +27,7 @@ from vbi_ros.bags.playback import CLOCK_TOPIC, add_play_arguments, plan
 from vbi_ros.errors import VbiError
 from vbi_ros.ros.flow import FlowGate, use_fast_heartbeats
 from vbi_ros.ros.interfaces import get_message
-from vbi_ros.ros.process import run_node
+from vbi_ros.ros.process import report_failure, run_node
 from vbi_ros.ros.qos import qos_from_dict
 
 NODE_NAME = "vbi_player"
@@ -150,9 +150,8 @@ def run(args, ros_args=(), prog: str = "play") -> int:
         return 2
     try:
         playback = plan(args.bag, skip_clock=args.clock is not None, topics=args.topics)
-    except (VbiError, ValueError) as exc:
-        print(f"{prog}: error: {exc}", file=sys.stderr)
-        return 2
+    except (VbiError, OSError) as exc:   # anything else is a bug: it propagates
+        return report_failure(prog, exc)
 
     def body(node: PlayerNode, stopped) -> int:
         if args.wait_for_subscribers > 0:

@@ -41,7 +41,7 @@ from vbi_ros.bags.integrity import RECORDING_KEY
 from vbi_ros.bags.writer import BagWriter
 from vbi_ros.errors import VbiError
 from vbi_ros.ros.interfaces import declare_number, get_message, string_list_parameter
-from vbi_ros.ros.process import run_node
+from vbi_ros.ros.process import report_failure, run_node
 from vbi_ros.ros.qos import qos_to_dict
 
 NODE_NAME = "vbi_recorder"
@@ -325,9 +325,8 @@ def _run(node: RecorderNode, stopped) -> int:
     elif report["published"]:
         print("recorder_node: warning: the sim node's final message counts did not arrive; "
               "completeness not verified", file=sys.stderr)
-    if node.failed is not None:
-        print(f"recorder_node: error: {node.failed}", file=sys.stderr)
-        return 1
+    if node.failed is not None:   # a full disk is the user's; anything else a bug
+        return report_failure("recorder_node", node.failed)
     return 0
 
 

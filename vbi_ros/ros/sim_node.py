@@ -39,6 +39,7 @@ from std_srvs.srv import Trigger
 
 from vbi_ros.bags.markers import MarkerStream
 from vbi_ros.bags.streams import StreamEncoder
+from vbi_ros.errors import ConfigError
 from vbi_ros.ros.flow import FlowGate, per_chunk, use_fast_heartbeats
 from vbi_ros.ros.interfaces import as_number, declare_number, get_message, string_list_parameter
 from vbi_ros.ros.process import run_node
@@ -72,10 +73,10 @@ FLOW_WARN_S = 5.0
 
 
 def check_factor(value) -> float:
-    """``real_time_factor`` as a float in [0, MAX_REAL_TIME_FACTOR] (ValueError otherwise)."""
+    """``real_time_factor`` as a float in [0, MAX_REAL_TIME_FACTOR] (ConfigError otherwise)."""
     f = as_number("real_time_factor", value)
     if not (0.0 <= f <= MAX_REAL_TIME_FACTOR):
-        raise ValueError(f"parameter 'real_time_factor' must be between 0 (as fast as possible) "
+        raise ConfigError(f"parameter 'real_time_factor' must be between 0 (as fast as possible) "
                          f"and {MAX_REAL_TIME_FACTOR:g}, got {value!r}")
     return f
 
@@ -84,7 +85,7 @@ def check_marker_scale(value) -> float:
     """``marker_scale`` as a float in [0, MAX_MARKER_SCALE] (0 = automatic)."""
     f = as_number("marker_scale", value)
     if not (0.0 <= f <= MAX_MARKER_SCALE):
-        raise ValueError(f"parameter 'marker_scale' must be between 0 (automatic) and "
+        raise ConfigError(f"parameter 'marker_scale' must be between 0 (automatic) and "
                          f"{MAX_MARKER_SCALE:g}, got {value!r}")
     return f
 
@@ -113,7 +114,7 @@ class SimNode(Node):
         self.declare_parameter("publish_markers", True)
         self.declare_parameter("flow_control", True)
         if not self.wait_timeout > 0 or self.wait_timeout > 1e6:
-            raise ValueError(f"parameter 'wait_timeout' must be > 0 and <= 1e6 s, got "
+            raise ConfigError(f"parameter 'wait_timeout' must be > 0 and <= 1e6 s, got "
                              f"{self.wait_timeout:g}")
 
         p = self.get_parameter
@@ -125,7 +126,7 @@ class SimNode(Node):
         self.exit_when_done = bool(p("exit_when_done").value)
         self.wait_for_subscribers = int(p("wait_for_subscribers").value)
         if self.wait_for_subscribers < 0:
-            raise ValueError(f"parameter 'wait_for_subscribers' must be >= 0, got "
+            raise ConfigError(f"parameter 'wait_for_subscribers' must be >= 0, got "
                              f"{self.wait_for_subscribers}")
         self.flow_control = bool(p("flow_control").value)
         self.publish_clock = bool(p("publish_clock").value)
@@ -133,7 +134,7 @@ class SimNode(Node):
                            max_chunk=max(1, int(round(MAX_CHUNK_S / self.sim.dt))))
         step_size = int(p("step_size").value)
         if step_size < 0 or step_size > self.pacer.max_chunk:
-            raise ValueError(f"parameter 'step_size' must be between 0 (one sample period of "
+            raise ConfigError(f"parameter 'step_size' must be between 0 (one sample period of "
                              f"the fastest sensor) and {self.pacer.max_chunk} solver steps, got "
                              f"{step_size}")
         self.step_size = step_size if step_size > 0 else self.sim.fastest_sample_steps
@@ -338,7 +339,7 @@ class SimNode(Node):
             if prm.name == "real_time_factor":
                 try:
                     self.pacer.set_factor(check_factor(prm.value))
-                except (TypeError, ValueError) as exc:
+                except ConfigError as exc:   # anything else is a bug, not a refusal
                     return SetParametersResult(successful=False, reason=str(exc))
             elif prm.name == "marker_scale":
                 if self.markers is None:
@@ -346,7 +347,7 @@ class SimNode(Node):
                                                reason="publish_markers is false")
                 try:
                     self.markers.set_scale(check_marker_scale(prm.value))
-                except (TypeError, ValueError) as exc:
+                except ConfigError as exc:   # anything else is a bug, not a refusal
                     return SetParametersResult(successful=False, reason=str(exc))
             elif prm.name in ("scenario", "seed", "set", "publish_clock", "publish_markers",
                               "wait_timeout", "step_size", "loop", "exit_when_done",

@@ -7,6 +7,8 @@ from __future__ import annotations
 import math
 import time
 
+from vbi_ros.errors import InputError
+
 #: how much larger than ``max_chunk`` a call may grant above real time (see :class:`Pacer`)
 CHUNK_GROWTH = 5.0
 
@@ -31,9 +33,9 @@ class Pacer:
     def __init__(self, dt: float, real_time_factor: float = 1.0, max_chunk: int = 1000,
                  clock=time.monotonic):
         if dt <= 0:
-            raise ValueError(f"dt must be > 0 s, got {dt}")
+            raise InputError(f"dt must be > 0 s, got {dt}")
         if max_chunk < 1:
-            raise ValueError(f"max_chunk must be >= 1, got {max_chunk}")
+            raise InputError(f"max_chunk must be >= 1, got {max_chunk}")
         self.dt = float(dt)
         self.max_chunk = int(max_chunk)
         self._clock = clock
@@ -48,7 +50,7 @@ class Pacer:
     def set_factor(self, factor: float) -> None:
         """Change the real-time factor from now on (>= 0; 0 = as fast as possible)."""
         if not (factor >= 0 and math.isfinite(factor)):
-            raise ValueError(f"real_time_factor must be a finite number >= 0, got {factor}")
+            raise InputError(f"real_time_factor must be a finite number >= 0, got {factor}")
         self._factor = float(factor)
         self._restart()
 

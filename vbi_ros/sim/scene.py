@@ -21,6 +21,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from vbi_ros.errors import InputError
+
 #: drawing sizes (m): wheel radius, body height and clearance above the axles, overhang of the
 #: body past the outermost axles, width margin past the outermost wheels
 WHEEL_RADIUS = 0.5
@@ -225,7 +227,7 @@ class SceneBuilder:
         except (TypeError, ValueError):
             value = float("nan")
         if not (math.isfinite(value) and value > 0):
-            raise ValueError(f"marker_scale must be a finite number > 0 (0 = auto), "
+            raise InputError(f"marker_scale must be a finite number > 0 (0 = auto), "
                              f"got {scale!r}")
         self.scale = value
         return value

@@ -16,6 +16,7 @@ import hashlib
 
 import numpy as np
 
+from vbi_ros.errors import InputError
 from vbi_ros.sim import _signal as signal  # scipy.signal without its import on a run's path
 
 #: anti-alias design, as fractions of the output rate fs and in dB (docs/sensors.md)
@@ -33,9 +34,9 @@ def sensor_seed(base_seed: int, sensor_id: str) -> np.random.SeedSequence:
     stream (which draws from ``SeedSequence(base_seed)`` with an empty spawn key).
     """
     if isinstance(base_seed, bool) or not isinstance(base_seed, (int, np.integer)) or base_seed < 0:
-        raise ValueError(f"base_seed must be an int >= 0, got {base_seed!r}")
+        raise InputError(f"base_seed must be an int >= 0, got {base_seed!r}")
     if not isinstance(sensor_id, str) or not sensor_id:
-        raise ValueError(f"sensor_id must be a non-empty string, got {sensor_id!r}")
+        raise InputError(f"sensor_id must be a non-empty string, got {sensor_id!r}")
     digest = hashlib.sha256(sensor_id.encode("utf-8")).digest()
     words = tuple(int.from_bytes(digest[i:i + 4], "little") for i in range(0, 32, 4))
     return np.random.SeedSequence(int(base_seed), spawn_key=(0x5E45,) + words)
@@ -44,7 +45,7 @@ def sensor_seed(base_seed: int, sensor_id: str) -> np.random.SeedSequence:
 def _decimation(solver_rate_hz: float, sample_rate_hz: float) -> int:
     for name, v in (("solver_rate_hz", solver_rate_hz), ("sample_rate_hz", sample_rate_hz)):
         if not (np.isfinite(v) and v > 0):
-            raise ValueError(f"{name} must be a finite rate > 0 Hz, got {v}")
+            raise InputError(f"{name} must be a finite rate > 0 Hz, got {v}")
     ratio = solver_rate_hz / sample_rate_hz
     d = int(round(ratio))
     if d < 1 or abs(ratio - d) > 1e-9 * ratio:
@@ -53,7 +54,7 @@ def _decimation(solver_rate_hz: float, sample_rate_hz: float) -> int:
             fs = int(solver_rate_hz)
             divs = [fs // k for k in range(1, min(fs, 200) + 1) if fs % k == 0][:8]
             hint = f" (allowed e.g. {', '.join(str(v) for v in divs)} Hz)"
-        raise ValueError(f"sample_rate_hz = {sample_rate_hz:g} Hz must divide solver_rate_hz = "
+        raise InputError(f"sample_rate_hz = {sample_rate_hz:g} Hz must divide solver_rate_hz = "
                          f"{solver_rate_hz:g} Hz by an integer{hint}")
     return d
 
@@ -95,17 +96,17 @@ def _to_seed_sequence(seed) -> np.random.SeedSequence:
     if isinstance(seed, np.random.SeedSequence):
         return seed
     if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
-        raise ValueError(f"seed must be an int >= 0 or a numpy SeedSequence, got {seed!r}")
+        raise InputError(f"seed must be an int >= 0 or a numpy SeedSequence, got {seed!r}")
     return np.random.SeedSequence(int(seed))
 
 
 def _per_dim(name: str, value, dims: int, nonneg: bool) -> np.ndarray:
     arr = np.asarray(value, dtype=float)
     if arr.ndim > 1 or (arr.ndim == 1 and arr.size != dims):
-        raise ValueError(f"{name} must be a number or a sequence of {dims} numbers, got {value!r}")
+        raise InputError(f"{name} must be a number or a sequence of {dims} numbers, got {value!r}")
     arr = np.broadcast_to(arr, (dims,)).copy()
     if not np.all(np.isfinite(arr)) or (nonneg and np.any(arr < 0)):
-        raise ValueError(f"{name} must be finite{' and >= 0' if nonneg else ''}, got {value!r}")
+        raise InputError(f"{name} must be finite{' and >= 0' if nonneg else ''}, got {value!r}")
     return arr
 
 
@@ -138,11 +139,11 @@ class SignalChain:
         self.solver_rate_hz = float(solver_rate_hz)
         self.sample_rate_hz = float(sample_rate_hz)
         if isinstance(dims, bool) or not isinstance(dims, (int, np.integer)) or dims < 1:
-            raise ValueError(f"dims must be an int >= 1, got {dims!r}")
+            raise InputError(f"dims must be an int >= 1, got {dims!r}")
         self.dims = int(dims)
         if noise_density is not None:
             if np.any(np.asarray(noise_rms, dtype=float) != 0.0):
-                raise ValueError("give noise_rms or noise_density, not both")
+                raise InputError("give noise_rms or noise_density, not both")
             density = _per_dim("noise_density", noise_density, self.dims, nonneg=True)
             self.noise_rms = density * np.sqrt(self.sample_rate_hz / 2.0)
         else:
@@ -156,17 +157,17 @@ class SignalChain:
             try:
                 lo, hi = (float(v) for v in adc_range)
             except (TypeError, ValueError):
-                raise ValueError(f"adc_range must be a pair (lo, hi), got {adc_range!r}") from None
+                raise InputError(f"adc_range must be a pair (lo, hi), got {adc_range!r}") from None
             if not (np.isfinite(lo) and np.isfinite(hi) and hi > lo and np.isfinite(hi - lo)):
-                raise ValueError(f"adc_range must be finite with hi > lo (and hi - lo finite), "
+                raise InputError(f"adc_range must be finite with hi > lo (and hi - lo finite), "
                                  f"got {adc_range!r}")
             self.adc_range = (lo, hi)
         if adc_bits is not None:
             if self.adc_range is None:
-                raise ValueError("adc_bits needs adc_range = (lo, hi)")
+                raise InputError("adc_bits needs adc_range = (lo, hi)")
             if isinstance(adc_bits, bool) or not isinstance(adc_bits, (int, np.integer)) \
                     or not 1 <= adc_bits <= 32:
-                raise ValueError(f"adc_bits must be an int in 1..32, got {adc_bits!r}")
+                raise InputError(f"adc_bits must be an int in 1..32, got {adc_bits!r}")
             self.adc_bits = int(adc_bits)
 
         self.antialias = bool(antialias)

@@ -36,7 +36,7 @@ from types import SimpleNamespace
 
 import numpy as np
 
-from vbi_ros.errors import ConfigError, VbiError
+from vbi_ros.errors import ConfigError, InputError
 from vbi_ros.physics import _kernel
 from vbi_ros.sim import _disk_lru, budget, build
 from vbi_ros.sim import scenario as sc
@@ -93,14 +93,13 @@ def _dot_rows(a: np.ndarray, v: np.ndarray) -> np.ndarray:
 
 @contextmanager
 def _located(name: str, where: str):
-    """Turn the physics layer's ValueError for bad input (and numerical failures on the
-    user's numbers) while building ``where`` into a one-line ConfigError naming the scenario
-    part; the project's own errors pass through."""
+    """Turn a model's :class:`~vbi_ros.errors.InputError` (bad input to the physics or the
+    sensor models) while building ``where`` into a one-line ConfigError naming the scenario
+    part. The project's other errors pass through, and so does anything else (a ValueError
+    from numpy, say): that is an internal failure, not the user's mistake."""
     try:
         yield
-    except VbiError:
-        raise
-    except (ValueError, ArithmeticError) as exc:  # LinAlgError is a ValueError
+    except InputError as exc:
         msg = " ".join(str(exc).split()) or type(exc).__name__
         raise ConfigError(f"scenario {name}: {where}: {msg}") from None
 
@@ -384,7 +383,7 @@ class Simulation:
             vehicle = getattr(s, "vehicle", None)
             if s.type in ("accelerometer", "strain_gauge", "displacement"):
                 if not 0.0 <= s.x <= L:
-                    raise ValueError(f"sensor {s.id}: x = {s.x:g} m outside [0, {L:g}] m")
+                    raise InputError(f"sensor {s.id}: x = {s.x:g} m outside [0, {L:g}] m")
                 dims, channels = 1, ("value",)
                 chains = [SignalChain(rate, s.rate, 1, bias=s.bias, antialias=s.anti_alias,
                                       seed=seed, **noise, **adc)]
