@@ -83,7 +83,9 @@ def store_many(kind: str, k: str, arrays: dict) -> None:
     """Store named arrays under ``kind/k`` (best effort, atomic)."""
     import numpy as np
     _write(kind, f"{k}.npz",
-           lambda fh: np.savez(fh, **{n: np.asarray(a) for n, a in arrays.items()}))
+           # numpy's stub types **kwds as if a name could be allow_pickle (ours are not)
+           lambda fh: np.savez(fh, **{n: np.asarray(a)  # type: ignore[arg-type]
+                                      for n, a in arrays.items()}))
 
 
 def source_fingerprint(*module_names: str) -> str:
@@ -95,8 +97,10 @@ def source_fingerprint(*module_names: str) -> str:
     for name in module_names:
         spec = importlib.util.find_spec(name)
         try:
+            if spec is None or spec.origin is None:
+                raise FileNotFoundError(name)
             with open(spec.origin, "rb") as fh:
                 h.update(fh.read())
-        except (OSError, TypeError, AttributeError):
+        except OSError:
             h.update(os.urandom(16))   # unknown source: a key that will not match later
     return h.hexdigest()[:16]

@@ -61,7 +61,7 @@ def check_events(text: str, loader=yaml.SafeLoader, *, max_nodes: int = MAX_NODE
             line = ev.start_mark.line + 1 if ev.start_mark else "?"
             if ev.anchor in open_anchors:
                 return f"alias *{ev.anchor} refers to the node that contains it (line {line})"
-            stack[-1][0] += sizes.get(ev.anchor, 1)
+            stack[-1][0] += sizes.get(ev.anchor or "", 1)   # an alias always names one
         else:
             continue
         if any(frame[0] > max_nodes for frame in stack):

@@ -8,8 +8,11 @@ slices-and-join path (the reference; the two give the same bytes, tests/bags/tes
 """
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 
+_nb: Any   # numba, or None without it
 try:  # optional dependency (extra "fast")
     import numba as _nb
     AVAILABLE = True

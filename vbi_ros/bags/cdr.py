@@ -80,7 +80,9 @@ class FixedEncoder:
             raise ValueError(f"{msgtype} has no string field {sorted(unknown)[0]!r}; "
                              f"it has {', '.join(string_names) or 'none'}")
         self.strings = {n: strings.get(n, "") for n in string_names}
-        names, formats, offsets = [], [], []
+        names: list[str] = []
+        formats: list[str | tuple[str, tuple[int]]] = []
+        offsets: list[int] = []
         self.groups: dict[str, int] = {}  # f8 group -> count
         self.time_fields: list[str] = []
         template = bytearray(ENCAPSULATION)
@@ -193,8 +195,9 @@ class FixedEncoder:
 
     def _constant_spans(self) -> list[tuple[int, int]]:
         spans, pos = [], 0
-        fields = sorted((self.dtype.fields[n][1], self.dtype.fields[n][0].itemsize)
-                        for n in self.dtype.names)
+        layout, names = self.dtype.fields, self.dtype.names
+        assert layout is not None and names is not None   # a structured dtype
+        fields = sorted((layout[n][1], layout[n][0].itemsize) for n in names)
         for off, size in fields:
             if off > pos:
                 spans.append((pos, off))

@@ -72,11 +72,12 @@ def _chunk_compressions(path: Path) -> set[str]:
 
 
 def _size(n: int) -> str:
+    x = float(n)
     for unit in ("B", "KiB", "MiB", "GiB"):
-        if n < 1024 or unit == "GiB":
-            return f"{n} B" if unit == "B" else f"{n:.1f} {unit}"
-        n /= 1024.0
-    return f"{n:.1f} GiB"
+        if x < 1024 or unit == "GiB":
+            return f"{n} B" if unit == "B" else f"{x:.1f} {unit}"
+        x /= 1024.0
+    return f"{x:.1f} GiB"
 
 
 def _when(ns: int) -> str:
@@ -99,7 +100,7 @@ def scenario_summary(gt: dict, custom: dict) -> list[str]:
     if not gt and not custom.get("vbi_ros.scenario"):
         return []
     lines = []
-    scen = gt.get("scenario") if isinstance(gt.get("scenario"), dict) else {}
+    scen: dict = gt["scenario"] if isinstance(gt.get("scenario"), dict) else {}
     if not scen and custom.get("vbi_ros.scenario"):
         try:
             scen = json.loads(custom["vbi_ros.scenario"])

@@ -16,6 +16,7 @@ import mmap
 from dataclasses import dataclass, field
 from io import BytesIO
 from pathlib import Path
+from typing import TypeGuard
 
 import numpy as np
 import yaml
@@ -169,7 +170,7 @@ def read_metadata_yaml(bag_dir) -> dict:
     return info
 
 
-def _int(v) -> bool:
+def _int(v) -> TypeGuard[int]:
     return isinstance(v, int) and not isinstance(v, bool)
 
 

@@ -39,29 +39,30 @@ def build_mesh(beam, n_sub, extra=(), split=()) -> Mesh:
     L = beam.length
     tol = 1e-9 * L
     x0s = beam.piece_starts
-    stations = [0.0, L, *x0s]
+    marks = [0.0, L, *x0s]
     for i, p in enumerate(beam.pieces):
-        stations.extend(x0s[i] + p.knots())
-    stations.extend(beam.supports)
-    stations.extend(c.x for c in beam.cracks)
-    stations.extend(float(x) for x in extra)
-    stations.extend(float(x) for x in split)
-    stations = np.unique(np.asarray(stations, dtype=float))
+        marks.extend(x0s[i] + p.knots())
+    marks.extend(beam.supports)
+    marks.extend(c.x for c in beam.cracks)
+    marks.extend(float(x) for x in extra)
+    marks.extend(float(x) for x in split)
+    stations = np.unique(np.asarray(marks, dtype=float))
     keep = np.concatenate([[True], np.diff(stations) > tol])
     stations = stations[keep]
     stations[-1] = L
 
-    nodes = [stations[0]]
-    piece_of, xi0 = [], []
+    node_list = [stations[0]]
+    piece_of: list[int] = []
+    xi0: list[float] = []
     for a, b in zip(stations[:-1], stations[1:]):
         ip = int(beam._piece_index(np.array([0.5 * (a + b)]))[0])
         xa, xb = a - x0s[ip], b - x0s[ip]
         n = max(1, int(n_sub(ip, xa, xb)))
         pts = np.linspace(a, b, n + 1)
-        nodes.extend(pts[1:])
+        node_list.extend(pts[1:])
         piece_of.extend([ip] * n)
         xi0.extend(pts[:-1] - x0s[ip])
-    nodes = np.asarray(nodes)
+    nodes = np.asarray(node_list)
     nodes[-1] = L
 
     nn = len(nodes)

@@ -322,9 +322,9 @@ class Beam:
                 raise InputError(f"cracks must be Crack objects, got {c!r}")
             resolved.append(self._resolve_crack(c, tol))
         resolved.sort(key=lambda c: c.x)
-        for a, b in zip(resolved, resolved[1:]):
-            if b.x - a.x <= tol:
-                raise InputError(f"two cracks at the same place x={a.x:g} m")
+        for ca, cb in zip(resolved, resolved[1:]):
+            if cb.x - ca.x <= tol:
+                raise InputError(f"two cracks at the same place x={ca.x:g} m")
         self.cracks = tuple(resolved)
         self._cache: dict = {}
 
@@ -375,6 +375,7 @@ class Beam:
                 raise InputError(f"crack at x={c.x:g} m: flexibility {lam:g} m disagrees with "
                                  f"depth {c.depth:g} m (gives {lam_d:g} m); give one of them")
             lam = lam_d
+        assert lam is not None   # a Crack has a depth or a flexibility
         return Crack(float(c.x), c.depth, float(lam))
 
     # ---- section properties -----------------------------------------------------------

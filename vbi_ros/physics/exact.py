@@ -223,7 +223,7 @@ def natural_frequencies(beam, n: int, safety: float = 1.5, rtol: float = 1e-14):
             evals[w] = model.count(w)
         return evals[w]
 
-    roots = []
+    roots: list[float] = []
     while len(roots) < n:
         i = len(roots) + 1  # looking for root i: N(a) <= i-1 < i <= N(b)
         keys = sorted(evals)
@@ -261,7 +261,7 @@ def exact_modes(beam, n_modes: int, safety: float = 1.5, table_kh: float = 0.08)
     mesh = model.mesh
     ne = mesh.n_elem
     # null vectors of D(omega_i); equal roots share an eigenspace
-    groups = []
+    groups: list[list[int]] = []
     for i, w in enumerate(omega):
         if groups and abs(w - omega[groups[-1][0]]) <= 1e-12 * w:
             groups[-1].append(i)

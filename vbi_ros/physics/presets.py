@@ -90,7 +90,7 @@ _EX3_A = (("layout not given by the seed (its Fig. 11 is missing): spans 35 + 50
           ("crack depth 0.5 m; one crack at x = 60 m (mid-bridge, h = 2.0 m); three at "
            "x = 30, 60, 90 m (h = 4.08, 2.0, 4.08 m there)",) + _POSITIONS)
 
-ASSUMPTIONS = {}
+ASSUMPTIONS: dict[str, tuple[str, ...]] = {}
 for _name in PRESETS:
     _geo, _crk = _EX1_A if "ex1" in _name else _EX2_A if "ex2" in _name else _EX3_A
     if "intact" in _name:

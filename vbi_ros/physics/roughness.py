@@ -285,6 +285,7 @@ class RoadProfile:
             phi0 = class_gd(road_class, convention, level)
         else:
             n0 = CONVENTIONS[convention] if n0 is None else float(n0)
+            assert phi0 is not None   # exactly one of road_class, phi0: checked above
             phi0 = float(phi0)
             if not (np.isfinite(phi0) and phi0 >= 0):
                 raise InputError(f"phi0 must be a finite PSD value >= 0 m^3/cycle, got {phi0}")

@@ -25,7 +25,7 @@ from dataclasses import dataclass
 from typing import NamedTuple
 
 import numpy as np
-from scipy.linalg.lapack import dgesv as _dgesv  # type: ignore[import-untyped]
+from scipy.linalg.lapack import dgesv as _dgesv
 
 from vbi_ros.errors import InputError
 

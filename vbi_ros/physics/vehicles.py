@@ -23,6 +23,7 @@ spring, used for rigid contacts of moving forces/masses) or zero coefficients dr
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
@@ -195,18 +196,18 @@ class MovingForce(VehicleModel):
     """
 
     def __init__(self, P: float | list[float] = 1.0, dx: float | list[float] | None = None):
-        P = np.atleast_1d(np.asarray(P, dtype=float))
-        dx = np.zeros_like(P) if dx is None else np.atleast_1d(np.asarray(dx, dtype=float))
-        if P.shape != dx.shape or P.ndim != 1 or len(P) == 0:
-            raise InputError(f"MovingForce: P and dx must be equal-length 1-D, got {P.shape} and {dx.shape}")
-        if not np.all(np.isfinite(P)):
+        loads = np.atleast_1d(np.asarray(P, dtype=float))
+        ahead = np.zeros_like(loads) if dx is None else np.atleast_1d(np.asarray(dx, dtype=float))
+        if loads.shape != ahead.shape or loads.ndim != 1 or len(loads) == 0:
+            raise InputError(f"MovingForce: P and dx must be equal-length 1-D, got {loads.shape} and {ahead.shape}")
+        if not np.all(np.isfinite(loads)):
             raise InputError("MovingForce: P must be finite (N)")
-        self.P = P
+        self.P = loads
         self.dof_names = []
         self.M = self.C = self.K = np.zeros((0, 0))
         self.gravity = np.zeros(0)
         self.wheels = [Wheel(f"axle{i}", float(d), 0.0, "center", np.zeros(0), force=float(p))
-                       for i, (p, d) in enumerate(zip(P, dx))]
+                       for i, (p, d) in enumerate(zip(loads, ahead))]
         self._check()
 
 
@@ -301,7 +302,7 @@ class Truck7DOF(VehicleModel):
                  tyre_stiffness_per: str = "axle",
                  l_front: float = 3.73, l_rear: float = 1.12,
                  s_front: float = 2.40, s_rear: float | None = None):
-        p = {}
+        p: dict[str, Any] = {}   # floats, and tyre_stiffness_per (a str)
         for nm, v in [("m_body", m_body), ("I_pitch", I_pitch), ("I_roll", I_roll),
                       ("m_axle_front", m_axle_front), ("m_axle_rear", m_axle_rear),
                       ("k_susp_front", k_susp_front), ("k_susp_rear", k_susp_rear),
@@ -315,13 +316,13 @@ class Truck7DOF(VehicleModel):
         if tyre_stiffness_per not in ("axle", "wheel"):
             raise InputError(f"Truck7DOF tyre_stiffness_per must be 'axle' or 'wheel', got {tyre_stiffness_per!r}")
         p["tyre_stiffness_per"] = tyre_stiffness_per
-        for i, (nm, v) in enumerate([("I_roll_axle_front", I_roll_axle_front),
-                                     ("I_roll_axle_rear", I_roll_axle_rear)]):
-            if v is None:
+        for i, (nm, given) in enumerate([("I_roll_axle_front", I_roll_axle_front),
+                                         ("I_roll_axle_rear", I_roll_axle_rear)]):
+            if given is None:
                 m_a = p["m_axle_front" if i == 0 else "m_axle_rear"]
                 s = p["s_front" if i == 0 else "s_rear"]
-                v = m_a * s**2 * (0.6 / 4 + 0.4 / 12)
-            p[nm] = _pos(f"Truck7DOF {nm}", v)
+                given = m_a * s**2 * (0.6 / 4 + 0.4 / 12)
+            p[nm] = _pos(f"Truck7DOF {nm}", given)
         self.params = p
 
         self.dof_names = ["body_bounce", "body_pitch", "body_roll", "front_axle_bounce",
@@ -340,7 +341,7 @@ class Truck7DOF(VehicleModel):
         self.K = np.zeros((7, 7))
         self.C = np.zeros((7, 7))
         self.wheels = []
-        self.suspension_B = []
+        rows_B: list[np.ndarray] = []
         for axle, axle_name in ((0, "front"), (1, "rear")):
             iy, iphi = 3 + 2 * axle, 4 + 2 * axle
             for side, side_name in ((1, "left"), (-1, "right")):
@@ -349,7 +350,7 @@ class Truck7DOF(VehicleModel):
                 B = np.zeros(7)
                 B[0], B[1], B[2] = 1.0, -dx_ax[axle], dy
                 B[iy], B[iphi] = -1.0, -dy
-                self.suspension_B.append(B)
+                rows_B.append(B)
                 # Lagrange: V = 1/2 k (B y)^2, D = 1/2 c (B y')^2 -> K += k B B^T, C += c B B^T
                 self.K += ks[axle] * np.outer(B, B)
                 self.C += cs[axle] * np.outer(B, B)
@@ -357,7 +358,7 @@ class Truck7DOF(VehicleModel):
                 L[iy], L[iphi] = 1.0, dy
                 self.wheels.append(Wheel(f"{axle_name}_{side_name}", dx_ax[axle], dy, side_name, L,
                                          k_tyre=kt[axle], c_tyre=ct[axle]))
-        self.suspension_B = np.array(self.suspension_B)
+        self.suspension_B = np.array(rows_B)
         self._check()
 
     def suspension_forces(self, y: np.ndarray, yd: np.ndarray | None = None) -> np.ndarray:

@@ -35,6 +35,7 @@ from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.serialization import deserialize_message
+from rclpy.subscription import Subscription
 
 from vbi_ros.bags.contract import load_contract
 from vbi_ros.bags.integrity import RECORDING_KEY
@@ -113,7 +114,7 @@ class RecorderNode(Node):
         self.published_final = False              # its counts at the end of its run came
         self._reliable: set[str] = set()
         self._pending: list = []  # (conn, topic, data) received before the first /clock
-        self._subs: dict[str, object] = {}
+        self._subs: dict[str, Subscription | None] = {}   # None: seen, not recorded
         self._lock = threading.Lock()
         self.failed: Exception | None = None
         # discovery runs on the steady clock: with use_sim_time, ROS time stands still until

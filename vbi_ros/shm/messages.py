@@ -14,7 +14,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from vbi_ros.bags.cdr import FixedEncoder, encode_string, to_stamp_ns
-from vbi_ros.bags.contract import load_contract
+from vbi_ros.bags.contract import TopicSpec, load_contract
 from vbi_ros.errors import BagError
 
 KEYS = ("shm_modes", "shm_indicator", "shm_alarm")
@@ -23,7 +23,7 @@ ALARM_NAME = "vbi_monitor: damage alarm"
 LEVELS = {"normal": 0, "alarm": 2, "training": 3}
 
 
-def topics() -> dict[str, object]:
+def topics() -> dict[str, TopicSpec]:
     """contract key -> TopicSpec of the harness topics."""
     c = load_contract()
     return {k: c.topics[k] for k in KEYS}

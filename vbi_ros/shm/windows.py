@@ -55,6 +55,12 @@ class _Channel:
             if len(allt) >= _N_RATE:   # the first samples only: independent of the chunking
                 self.dt = float(np.median(np.diff(allt[:_N_RATE])))
 
+    @property
+    def period(self) -> float:
+        """The sample period (s), once known (``dt`` is None before the first samples)."""
+        assert self.dt is not None, "sample period asked for before it is known"
+        return self.dt
+
     def arrays(self) -> tuple[np.ndarray, np.ndarray]:
         if len(self.t) > 1:
             self.t, self.v = [np.concatenate(self.t)], [np.concatenate(self.v)]
@@ -101,7 +107,7 @@ class WindowBuffer:
 
     def _first_index(self) -> int:
         start = max(c.first for c in self._ch.values())
-        dt = max(c.dt for c in self._ch.values())
+        dt = max(c.period for c in self._ch.values())
         # first window whose start is at or after the latest channel start (half-sample slack)
         return math.ceil((start - dt / 2 + self.window_s) / self.step_s - 1e-9)
 
@@ -116,20 +122,20 @@ class WindowBuffer:
             k = self._next
             end = k * self.step_s
             start = end - self.window_s
-            if not all(c.last >= end - 1.5 * c.dt for c in chans):
+            if not all(c.last >= end - 1.5 * c.period for c in chans):
                 break
             cols, why = [], ""
-            fs = round(1.0 / chans[0].dt, 6)   # 200.0 Hz, not 199.99999999999997
+            fs = round(1.0 / chans[0].period, 6)   # 200.0 Hz, not 199.99999999999997
             for name, c in self._ch.items():
                 t, v = c.arrays()
-                sel = (t >= start - c.dt / 2) & (t < end - c.dt / 2)
-                n_expected = round(self.window_s / c.dt)
+                sel = (t >= start - c.period / 2) & (t < end - c.period / 2)
+                n_expected = round(self.window_s / c.period)
                 if sel.sum() != n_expected:
                     why = f"{name} has {int(sel.sum())} of {n_expected} samples"
                     break
-                if abs(c.dt - chans[0].dt) > 1e-9 * c.dt:
+                if abs(c.period - chans[0].period) > 1e-9 * c.period:
                     raise ConfigError(f"channels sample at different rates ({name}: "
-                                      f"{1 / c.dt:g} Hz, {self.channels[0]}: {fs:g} Hz)")
+                                      f"{1 / c.period:g} Hz, {self.channels[0]}: {fs:g} Hz)")
                 cols.append(v[sel])
             if why:
                 self.skipped.append((k, why))
@@ -137,5 +143,5 @@ class WindowBuffer:
                 out.append(Window(k, start, end, fs, np.column_stack(cols)))
             self._next = k + 1
             for c in chans:
-                c.drop_before(self._next * self.step_s - self.window_s - c.dt)
+                c.drop_before(self._next * self.step_s - self.window_s - c.period)
         return out

@@ -12,10 +12,13 @@ run's path: that import pulls in scipy.stats and parses hundreds of docstrings (
 """
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 
 from vbi_ros import _cache
 
+_nb: Any   # numba, or None without it
 try:
     import numba as _nb
 except ImportError:  # pragma: no cover - exercised on machines without numba

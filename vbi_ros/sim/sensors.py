@@ -151,8 +151,8 @@ class SignalChain:
         self.noise_density = self.noise_rms / np.sqrt(self.sample_rate_hz / 2.0)
         self.bias = _per_dim("bias", bias, self.dims, nonneg=False)
 
-        self.adc_range = None
-        self.adc_bits = None
+        self.adc_range: tuple[float, float] | None = None
+        self.adc_bits: int | None = None
         if adc_range is not None:
             try:
                 lo, hi = (float(v) for v in adc_range)
@@ -180,7 +180,7 @@ class SignalChain:
     @property
     def quantum(self) -> float | None:
         """ADC step ``q = (hi - lo) / 2**bits`` (unit), or None without quantisation."""
-        if self.adc_bits is None:
+        if self.adc_bits is None or self.adc_range is None:   # bits need a range
             return None
         lo, hi = self.adc_range
         return (hi - lo) / 2.0 ** self.adc_bits
@@ -194,7 +194,7 @@ class SignalChain:
             _, h = signal.sosfreqz(self.sos, worN=f, fs=self.solver_rate_hz)
         return h if np.ndim(f_hz) else h[0]
 
-    def group_delay(self, f_hz) -> np.ndarray:
+    def group_delay(self, f_hz) -> np.ndarray | float:
         """Group delay (s) of the anti-alias filter at ``f_hz`` (0 without a filter)."""
         f = np.atleast_1d(np.asarray(f_hz, dtype=float))
         if self.sos is None:
@@ -256,7 +256,7 @@ class SignalChain:
         idx = np.arange(first, k, self.decimation, dtype=np.intp)
         if k == 0:
             return idx, np.empty((0, self.dims)), np.empty((0, self.dims))
-        filtered = y[idx] if self.sos is not None else x[idx]
+        filtered = y[idx] if y is not None else x[idx]   # y is None without a filter
         self.steps += k
 
         measured = filtered + self.bias

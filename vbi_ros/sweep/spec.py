@@ -88,8 +88,10 @@ class Range(_M):
                 return [self.start]
             d = (self.stop - self.start) / (self.num - 1)
             return [self.stop if k == self.num - 1 else self.start + k * d for k in range(self.num)]
-        n = math.floor((self.stop - self.start) / self.step * (1 + RANGE_TOL) + RANGE_TOL) + 1
-        return [self.start + k * self.step for k in range(n)]
+        step = self.step
+        assert step is not None   # exactly one of num, step (_one)
+        n = math.floor((self.stop - self.start) / step * (1 + RANGE_TOL) + RANGE_TOL) + 1
+        return [self.start + k * step for k in range(n)]
 
 
 GridAxis = Union[Range, list[Any]]
