@@ -19,11 +19,12 @@ markers (ids), so the message size is constant for a run.
 from __future__ import annotations
 
 import math
+from typing import cast
 
 import numpy as np
 
 from vbi_ros.bags.contract import load_contract
-from vbi_ros.sim.scene import BODY_HEIGHT, WHEEL_RADIUS
+from vbi_ros.sim.scene import BODY_HEIGHT, WHEEL_RADIUS, Scene
 
 MARKER_TYPE = "visualization_msgs/msg/MarkerArray"
 FRAME = "bridge"
@@ -80,7 +81,7 @@ def _color32(color) -> tuple:
     key = tuple(color)
     out = _F32_COLORS.get(key)
     if out is None:
-        out = _F32_COLORS[key] = tuple(float(v) for v in np.float32(key))
+        out = _F32_COLORS[key] = tuple(float(v) for v in np.asarray(key, np.float32))
     return out
 
 
@@ -260,7 +261,9 @@ class _Layout:
             buf.extend(bytes(8))
             string(frame_id if stamp else "")
 
-        stamps, f8, f4 = [], [], []   # byte offsets (f8, f4: (offset, count) runs)
+        stamps: list[int] = []   # byte offsets
+        f8: list[tuple[int, int]] = []   # (offset, count) runs
+        f4: list[tuple[int, int]] = []
         u32(len(specs))
         for s in specs:
             header(True)
@@ -510,12 +513,10 @@ class BulkEncoder:
         key = _structure(specs, self.frame_id)
         if key not in self._layouts:
             lay = _Layout(specs, self.frame_id)
-            if self.verify:
-                probe = 1_234_567_891_234_567_891  # a stamp with every sec/nanosec byte set
-                if lay.encode([specs], [probe])[0].tobytes() != encode_specs(
-                        specs, probe, self.frame_id):
-                    lay = None
-            self._layouts[key] = lay
+            probe = 1_234_567_891_234_567_891  # a stamp with every sec/nanosec byte set
+            ok = not self.verify or lay.encode([specs], [probe])[0].tobytes() == \
+                encode_specs(specs, probe, self.frame_id)
+            self._layouts[key] = lay if ok else None
         return self._layouts[key]
 
     def encode(self, frames: list[list[dict]], stamps_ns) -> list[bytes]:
@@ -536,7 +537,7 @@ class BulkEncoder:
             arr = lay.encode([frames[i] for i in idx], stamps[idx])
             for i, row in zip(idx, arr):
                 out[i] = row.tobytes()
-        return out
+        return cast("list[bytes]", out)   # every frame is filled in above
 
 
 def decode(data: bytes):
@@ -562,7 +563,7 @@ class MarkerStream:
         self.builder = SceneBuilder(sim, scale)
         self.scale = self.builder.scale
         self._solver0 = None
-        self._initial = None
+        self._initial: Scene | None = None
         # build the bulk layout of the step-0 structure now, not in the first paced step
         self._bulk = BulkEncoder()
         self._bulk.layout(marker_specs(self.builder.current()))
@@ -580,10 +581,10 @@ class MarkerStream:
             self._solver0 = sim.solver
             self._initial = self.builder.current()
 
-    def scenes(self, batch) -> list[tuple[int, object]]:
+    def scenes(self, batch) -> list[tuple[int, Scene]]:
         """``[(step, Scene)]`` of the marker instants in ``batch`` (steps (step0, step1],
         plus step 0 when the batch starts the run)."""
-        out = []
+        out: list[tuple[int, Scene]] = []
         if batch.step0 == 0 and self._initial is not None:
             out.append((0, self._initial))
             self._initial = None
@@ -642,7 +643,8 @@ class MarkerStream:
         if self._fast is False:
             return None
         f8, f4 = _batch_floats(self.builder, self.builder.batch(history, rows))
-        if self._fast is None:  # once per stream: the per-frame path on the first frame
+        fast = self._fast
+        if fast is None:  # once per stream: the per-frame path on the first frame
             specs = marker_specs(self.builder.from_history(history, rows[:1])[0])
             lay = self._bulk.layout(specs)
             ok = (lay is not None and f8.shape[1] == len(lay.f8_idx)
@@ -650,10 +652,12 @@ class MarkerStream:
                   and f8[0].tobytes() == _floats8(specs).tobytes()
                   and np.float32(f4[0]).tobytes() == np.float32(_floats4(specs)).tobytes())
             self._fast = lay if ok else False
-            if not ok:
+            if not ok or lay is None:
                 return None
+            fast = lay
+        assert isinstance(fast, _Layout)   # False returned above
         # the structure (texts, point counts) is fixed by the builder: one layout per stream
-        return self._fast.encode_floats(f8, f4, stamps)
+        return fast.encode_floats(f8, f4, stamps)
 
 
 __all__ = ["MarkerStream", "BulkEncoder", "marker_specs", "encode_specs", "encode_scene", "decode",

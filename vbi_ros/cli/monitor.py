@@ -67,7 +67,7 @@ def run(args) -> int:
     run_ = monitor_bag(args.bag, config, sensors=sensors or None,
                        temperature_topic=args.temperature_topic or None)
     written = write_outputs(run_, args.out)
-    states = {}
+    states: dict[str, int] = {}
     for r in run_.results:
         states[r.state] = states.get(r.state, 0) + 1
     wall = sum(r.wall_s for r in run_.results)

@@ -153,7 +153,8 @@ def _write_npz(sim, path: Path) -> None:
             raise ConfigError(f"--out {path}: cannot create ({exc.strerror})") from None
         try:
             with os.fdopen(fd, "wb") as fh:
-                np.savez_compressed(fh, **data)
+                # numpy's stub types **kwds as if a name could be allow_pickle (none is)
+                np.savez_compressed(fh, **data)  # type: ignore[arg-type]
             os.chmod(tmp, 0o644)
             os.replace(tmp, target)
         except OSError as exc:

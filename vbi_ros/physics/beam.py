@@ -10,6 +10,7 @@ bottom fibre ``c_bottom(x)`` (m). Deflection ``w`` is positive up (REP 103, z up
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass, field, replace
 
 import numpy as np
@@ -178,9 +179,9 @@ class TabulatedPiece(Piece):
     """Solid rectangle with height and width tabulated at local stations ``xi`` (m) and
     interpolated linearly between them (FE method only). ``E`` Pa, ``rho`` kg/m^3."""
 
-    xi: tuple
-    heights: tuple
-    widths: tuple
+    xi: Sequence[float]        # stored as tuples
+    heights: Sequence[float]
+    widths: Sequence[float]
     E: float
     rho: float
     kind: str = field(default="tabulated", init=False)

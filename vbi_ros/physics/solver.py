@@ -283,7 +283,7 @@ class CoupledSolver:
     """
 
     def __init__(self, modes: ModalBasis, vehicles: Sequence[VehicleRun] = (), road=None,
-                 damping: float | np.ndarray = 0.0, dt: float = 1e-3, beta: float = 0.25,
+                 damping: float | Sequence[float] | np.ndarray = 0.0, dt: float = 1e-3, beta: float = 0.25,
                  gamma: float = 0.5, q0=None, qd0=None, backend: str = "auto", kinks=()):
         if not isinstance(modes, ModalBasis):
             raise InputError(f"modes must be a ModalBasis, got {type(modes).__name__}")

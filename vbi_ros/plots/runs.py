@@ -72,7 +72,7 @@ def _on_bridge_spans(run: Run) -> list[tuple[float, float]]:
     ground truth: it is ``approach_length`` m before the deck at ``entry_time`` and moves at
     ``speed`` (a scenario vehicle's definition)."""
     L = run.ground_truth.get("bridge_length")
-    spans = []
+    spans: list[tuple[float, float]] = []
     if L is None:
         return spans
     for v in run.ground_truth.get("vehicles") or []:

@@ -16,6 +16,7 @@ from pathlib import Path
 import matplotlib
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
+from matplotlib.rcsetup import cycler
 
 from vbi_ros.errors import ConfigError
 
@@ -49,7 +50,7 @@ RC = {
     "grid.alpha": 0.3,
     "grid.linewidth": 0.5,
     "lines.linewidth": 1.3,
-    "axes.prop_cycle": matplotlib.cycler(color=CYCLE),
+    "axes.prop_cycle": cycler(color=CYCLE),
     "savefig.dpi": DPI,
     "savefig.bbox": "tight",
     "figure.dpi": DPI,

@@ -56,12 +56,13 @@ class PlayerNode(Node):
             from rclpy.qos import QoSProfile, ReliabilityPolicy
             self.clock_pub = self.create_publisher(
                 Clock, CLOCK_TOPIC, QoSProfile(depth=1, reliability=ReliabilityPolicy.BEST_EFFORT))
-        self.clock_period = 1.0 / clock_hz if clock_hz else None
+        self.clock_period = 1.0 / clock_hz if clock_hz else 0.0   # 0: no clock published
 
     def publish_clock(self, ns: int) -> None:
         msg = Clock()
         msg.clock.sec, msg.clock.nanosec = divmod(int(ns), 1_000_000_000)
-        self.clock_pub.publish(msg)
+        if self.clock_pub is not None:
+            self.clock_pub.publish(msg)
 
     def subscribers_ready(self, n: int) -> bool:
         return all(p.get_subscription_count() >= n for p in self.pubs.values())

@@ -68,7 +68,7 @@ def select_sensors(bag: BagData, sensors=None) -> dict:
 def _check_length(series: dict, config: MonitorConfig) -> None:
     spans = {k: (float(s.t[-1] - s.t[0]) + float(np.median(np.diff(s.t))) if len(s) > 2 else 0.0)
              for k, s in series.items()}
-    shortest = min(spans, key=spans.get)
+    shortest = min(spans, key=lambda k: spans[k])
     d = spans[shortest]
     if config.window_s > d + 1e-9:
         raise ConfigError(f"window_s {config.window_s:g} s is longer than the data "

@@ -165,12 +165,12 @@ class MonitorPipeline:
             self.problem = (f"no mode was found in >= {self.config.min_presence:.0%} of the "
                             f"{len(wins)} training windows")
             return
-        freqs, temps = [], []
+        rows, temps = [], []
         for modes, temp in wins:   # replay training in order: tracks follow as live
             assigned = match(modes, self.tracks, self.config)
-            freqs.append(track_frequencies(modes, assigned, len(self.tracks)))
+            rows.append(track_frequencies(modes, assigned, len(self.tracks)))
             temps.append(temp)
-        freqs = np.array(freqs)
+        freqs = np.array(rows)
         self.model.fit(freqs, np.array(temps))
         resid = np.array([self.model.residual(f, t) for f, t in zip(freqs, temps)])
         try:

@@ -43,7 +43,7 @@ def build_tracks(windows: list[list[Mode]], config: MonitorConfig) -> list[Track
             groups[-1].append(item)
         else:
             groups.append([item])
-    tracks = []
+    tracks: list[Track] = []
     need = config.min_presence * len(windows)
     for g in groups:
         if len({w for _, w, _ in g}) < need:

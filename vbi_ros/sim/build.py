@@ -5,6 +5,8 @@ its own. Scenario field names are the user's vocabulary; the physics constructor
 """
 from __future__ import annotations
 
+from typing import Any
+
 from vbi_ros.physics import beam as pb
 from vbi_ros.physics import vehicles as pv
 from vbi_ros.physics.crack import Crack as PhysCrack
@@ -103,7 +105,7 @@ def build_road(scn: sc.Scenario, runs: list[VehicleRun], seed: int | None = None
         return None
     x_min, x_max = path_extent(scn, runs)
     seed = scn.road_seed() if seed is None else seed
-    common = dict(x_min=x_min, x_max=x_max, convention=road.convention, n1=road.n1,
+    common: dict[str, Any] = dict(x_min=x_min, x_max=x_max, convention=road.convention, n1=road.n1,
                   n2=road.n2, seed=seed, correlation=road.correlation)
     if road.class_ is not None:
         cls = road.iso_letter if road.convention == "iso8608" else road.class_

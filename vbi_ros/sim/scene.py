@@ -188,6 +188,7 @@ class SceneBuilder:
         # deck points include supports and cracks, so kinks and support points show exactly
         self.deck_x = np.unique(np.concatenate([xs, xc, xsup]))
         self._phi_deck = modes.shape(self.deck_x)
+        self.deck_h: np.ndarray | None   # None: a piece's section height is unknown
         try:
             self.deck_h = np.asarray(beam.height(self.deck_x), float)
         except (TypeError, ValueError):   # a piece without a known section height

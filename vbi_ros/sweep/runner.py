@@ -216,7 +216,7 @@ class _Lock:
 
 def _state(out: Path, run: Run, journal: dict, verify: bool) -> str:
     """'invalid' | 'complete' | 'todo' for one planned run."""
-    if not run.valid:
+    if not run.valid or run.bag is None:   # no scenario, no bag
         return "invalid"
     bag = out / run.bag
     if not (bag / "metadata.yaml").is_file():
@@ -358,7 +358,7 @@ def run_sweep(spec: SweepSpec, out: str | Path, *, workers: int | None = None,
         states = [_state(out, r, journal, verify) for r in runs]
         rows: dict[str, dict] = {}
         for r, st in zip(runs, states):
-            if st == "complete":
+            if st == "complete" and r.bag is not None:   # complete: it has a bag
                 e = journal.get(r.hash)
                 lab = e.get("labels") if e and e.get("status") == "done" and e.get("labels") \
                     else bag_labels(out / r.bag)
