@@ -43,6 +43,16 @@ def _readonly(a: np.ndarray) -> np.ndarray:
     return a
 
 
+def frozen(obj):
+    """``obj`` with every array among its attributes (or in tuples there) made read-only,
+    because cached objects are shared between runs."""
+    for a in vars(obj).values():
+        for arr in (a if isinstance(a, tuple) else (a,)):
+            if isinstance(arr, np.ndarray):
+                arr.flags.writeable = False
+    return obj
+
+
 def encode_modes(modes) -> dict:
     """A BeamModes as arrays (omega, breaks, value coefficients; length, method, info)."""
     return {"omega": modes.omega, "breaks": modes.breaks, "coefs": modes.pieces.value,
@@ -54,13 +64,8 @@ def encode_modes(modes) -> dict:
 def decode_modes(d: dict):
     from vbi_ros.physics._piecewise import BeamModes
     meta = json.loads(str(d["meta"]))
-    modes = BeamModes(d["omega"], float(d["length"]), d["breaks"], d["coefs"], meta["method"],
-                      meta["info"])
-    for a in vars(modes).values():   # shared between runs: read-only, as the simulation's
-        for arr in (a if isinstance(a, tuple) else (a,)):
-            if isinstance(arr, np.ndarray):
-                arr.flags.writeable = False
-    return modes
+    return frozen(BeamModes(d["omega"], float(d["length"]), d["breaks"], d["coefs"],
+                            meta["method"], meta["info"]))
 
 
 def encode_static(tab) -> dict:

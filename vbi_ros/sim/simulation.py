@@ -181,15 +181,6 @@ def _modes_key(scn: sc.Scenario) -> str:
                        "crack_variant": scn.crack_variant}, sort_keys=True)
 
 
-def _frozen(modes):
-    """``modes`` with every array it holds made read-only (it is shared between runs)."""
-    for a in vars(modes).values():
-        for arr in (a if isinstance(a, tuple) else (a,)):
-            if isinstance(arr, np.ndarray):
-                arr.flags.writeable = False
-    return modes
-
-
 def _beam_modes(scn: sc.Scenario, beam):
     """``beam.modes(...)`` for ``scn``'s modal settings, cached per bridge definition and
     cracks (:data:`_MODES`)."""
@@ -198,7 +189,7 @@ def _beam_modes(scn: sc.Scenario, beam):
     if hit is not None:
         return hit
     br = scn.bridge
-    modes = _frozen(beam.modes(br.n_modes, br.modal_method, **build.modal_options(scn)))
+    modes = _disk_lru.frozen(beam.modes(br.n_modes, br.modal_method, **build.modal_options(scn)))
     _MODES.put(key, modes)
     return modes
 
@@ -218,7 +209,7 @@ def _static_table(scn: sc.Scenario, beam, modes, points, strain: bool = True):
     for i, (x, k) in enumerate(points):
         if k == "curvature" and strain:
             tab.coefs[:, :, i] *= float(np.asarray(beam.c_bottom(x)).reshape(-1)[0])
-    _STATIC.put(key, _frozen(tab))
+    _STATIC.put(key, _disk_lru.frozen(tab))
     return tab
 
 
