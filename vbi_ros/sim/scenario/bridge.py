@@ -1,0 +1,305 @@
+"""The deck: section pieces, supports, the FE mesh, the bridge and its cracks."""
+from __future__ import annotations
+
+import math
+from typing import Annotated, Literal, Union
+
+import numpy as np
+from pydantic import Discriminator, Field, Tag, model_validator
+
+from vbi_ros.sim.scenario.fields import (
+    POSITION_TOL,
+    Float,
+    Int,
+    PosFloat,
+    Ratio,
+    _Model,
+    _scalar_or_list,
+)
+
+
+class RectangularPiece(_Model):
+    """Uniform rectangular section: EI = E*b*h^3/12, mass = rho*b*h (kg/m)."""
+
+    type: Literal["rectangular"] = Field(description="Piece kind.")
+    length: Float = Field(gt=0, description="Piece length along x, m.")
+    E: Float = Field(gt=0, description="Young's modulus, Pa.")
+    rho: Float = Field(gt=0, description="Material density, kg/m^3.")
+    b: Float = Field(gt=0, description="Section width, m.")
+    h: Float = Field(gt=0, description="Section height, m.")
+
+    def height_at(self, s: float) -> float:
+        """Section height (m) at s (m from the piece start)."""
+        return self.h
+
+    def width_at(self, s: float) -> float:
+        return self.b
+
+    def EI_at(self, s: float) -> float:
+        """Bending stiffness, N m^2."""
+        return self.E * self.b * self.h**3 / 12.0
+
+    def mass_at(self, s: float) -> float:
+        """Mass per unit length, kg/m."""
+        return self.rho * self.b * self.h
+
+    def c_bottom_at(self, s: float) -> float:
+        """Neutral axis to bottom fibre, m."""
+        return self.h / 2.0
+
+    def total_mass(self) -> float:
+        """Mass of the piece, kg."""
+        return self.mass_at(0.0) * self.length
+
+
+class DirectPiece(_Model):
+    """Uniform section given directly by its bending stiffness, mass per length and height."""
+
+    type: Literal["direct"] = Field(description="Piece kind.")
+    length: Float = Field(gt=0, description="Piece length along x, m.")
+    EI: Float = Field(gt=0, description="Bending stiffness E*I, N m^2.")
+    mass: Float = Field(gt=0, description="Mass per unit length, kg/m.")
+    height: Float = Field(gt=0, description="Section height, m (crack flexibility and strain).")
+    c_bottom: PosFloat | None = Field(
+        default=None,
+        description="Neutral axis to bottom fibre, m; null = height/2 (symmetric section).")
+
+    @model_validator(mode="after")
+    def _c_inside(self) -> "DirectPiece":
+        if self.c_bottom is not None and self.c_bottom > self.height:
+            raise ValueError(f"c_bottom {self.c_bottom:g} m must be <= height {self.height:g} m")
+        return self
+
+    def height_at(self, s: float) -> float:
+        return self.height
+
+    def width_at(self, s: float) -> float | None:
+        return None
+
+    def EI_at(self, s: float) -> float:
+        return self.EI
+
+    def mass_at(self, s: float) -> float:
+        return self.mass
+
+    def c_bottom_at(self, s: float) -> float:
+        return self.height / 2.0 if self.c_bottom is None else self.c_bottom
+
+    def total_mass(self) -> float:
+        return self.mass * self.length
+
+
+class HaunchPiece(_Model):
+    """Parabolic haunch, constant width: h(s) = h_start*(1 + beta*s)^2 with
+    beta = (sqrt(h_end/h_start) - 1)/length, so EI = E*b*h^3/12 is proportional to
+    (1 + beta*s)^6 and the mass rho*b*h to (1 + beta*s)^2 (s = m from the piece start)."""
+
+    type: Literal["haunch"] = Field(description="Piece kind.")
+    length: Float = Field(gt=0, description="Piece length along x, m.")
+    E: Float = Field(gt=0, description="Young's modulus, Pa.")
+    rho: Float = Field(gt=0, description="Material density, kg/m^3.")
+    b: Float = Field(gt=0, description="Section width (constant), m.")
+    h_start: Float = Field(gt=0, description="Section height at the piece start, m.")
+    h_end: Float = Field(gt=0, description="Section height at the piece end, m.")
+
+    @property
+    def beta(self) -> float:
+        """Taper parameter beta, 1/m."""
+        return (math.sqrt(self.h_end / self.h_start) - 1.0) / self.length
+
+    def height_at(self, s: float) -> float:
+        return self.h_start * (1.0 + self.beta * s) ** 2
+
+    def width_at(self, s: float) -> float:
+        return self.b
+
+    def EI_at(self, s: float) -> float:
+        return self.E * self.b * self.height_at(s) ** 3 / 12.0
+
+    def mass_at(self, s: float) -> float:
+        return self.rho * self.b * self.height_at(s)
+
+    def c_bottom_at(self, s: float) -> float:
+        return self.height_at(s) / 2.0
+
+    def total_mass(self) -> float:
+        # integral of h_start (1 + beta s)^2 over [0, length], closed form
+        L, be = self.length, self.beta
+        return self.rho * self.b * self.h_start * (L + be * L**2 + be**2 * L**3 / 3.0)
+
+
+class TabulatedPiece(_Model):
+    """Rectangular section with height (and optionally width) tabulated at stations s (m from
+    the piece start), linearly interpolated between them: EI = E*b*h^3/12, mass = rho*b*h."""
+
+    type: Literal["tabulated"] = Field(description="Piece kind.")
+    length: Float = Field(gt=0, description="Piece length along x, m.")
+    E: Float = Field(gt=0, description="Young's modulus, Pa.")
+    rho: Float = Field(gt=0, description="Material density, kg/m^3.")
+    s: list[Float] = Field(min_length=2, description=(
+        "Stations, m from the piece start: strictly increasing, first 0, last = length."))
+    h: list[PosFloat] = Field(
+        min_length=2, description="Section height at each station, m.")
+    b: Annotated[
+        Union[Annotated[PosFloat, Tag("scalar")],
+              Annotated[list[PosFloat], Tag("list")]],
+        Discriminator(_scalar_or_list),
+    ] = Field(description="Section width, m: one value, or one per station.")
+
+    @model_validator(mode="after")
+    def _table(self) -> "TabulatedPiece":
+        s = self.s
+        if len(self.h) != len(s):
+            raise ValueError(f"h has {len(self.h)} values, s has {len(s)}: need one per station")
+        if isinstance(self.b, list) and len(self.b) != len(s):
+            raise ValueError(f"b has {len(self.b)} values, s has {len(s)}: need 1 or one per station")
+        if abs(s[0]) > POSITION_TOL or abs(s[-1] - self.length) > POSITION_TOL:
+            raise ValueError(f"s must run from 0 to length {self.length:g} m, got {s[0]:g}..{s[-1]:g}")
+        if any(b <= a for a, b in zip(s, s[1:])):
+            raise ValueError("s must be strictly increasing")
+        return self
+
+    def height_at(self, s: float) -> float:
+        return float(np.interp(s, self.s, self.h))
+
+    def width_at(self, s: float) -> float:
+        return float(self.b) if not isinstance(self.b, list) else float(np.interp(s, self.s, self.b))
+
+    def EI_at(self, s: float) -> float:
+        return self.E * self.width_at(s) * self.height_at(s) ** 3 / 12.0
+
+    def mass_at(self, s: float) -> float:
+        return self.rho * self.width_at(s) * self.height_at(s)
+
+    def c_bottom_at(self, s: float) -> float:
+        return self.height_at(s) / 2.0
+
+    def total_mass(self) -> float:
+        # b*h is quadratic on each segment (product of two linear functions): Simpson is exact
+        s = np.asarray(self.s)
+        mid = 0.5 * (s[1:] + s[:-1])
+        f = np.array([self.mass_at(v) for v in s])
+        fm = np.array([self.mass_at(v) for v in mid])
+        return float(np.sum(np.diff(s) / 6.0 * (f[:-1] + 4.0 * fm + f[1:])))
+
+
+Piece = Annotated[Union[RectangularPiece, DirectPiece, HaunchPiece, TabulatedPiece],
+                  Field(discriminator="type")]
+
+
+class Support(_Model):
+    """A support at x: pinned (w = 0), fixed (w = 0, w' = 0) or a vertical spring."""
+
+    x: Float = Field(ge=0, description="Support position along the bridge, m.")
+    type: Literal["pinned", "fixed", "spring"] = Field(
+        default="pinned", description="pinned | fixed | spring (vertical spring of stiffness k).")
+    k: PosFloat | None = Field(default=None,
+                            description="Vertical spring stiffness, N/m (type spring only).")
+    k_rot: PosFloat | None = Field(default=None, description=(
+        "Rotational spring stiffness, N m/rad (type spring only; null = free rotation)."))
+
+    @model_validator(mode="after")
+    def _k(self) -> "Support":
+        if self.type == "spring" and self.k is None:
+            raise ValueError("a spring support needs k (vertical stiffness, N/m, > 0)")
+        if self.type != "spring" and (self.k is not None or self.k_rot is not None):
+            raise ValueError(f"k and k_rot apply only to type spring, not {self.type}")
+        return self
+
+
+class FEMesh(_Model):
+    """Finite-element mesh (modal_method fe): each piece gets
+    max(elements_per_piece, ceil(length/max_element_length)) Hermite beam elements."""
+
+    elements_per_piece: Int = Field(default=4, ge=1, description="Minimum elements per piece.")
+    max_element_length: Float = Field(default=0.5, gt=0, description="Largest element length, m.")
+
+    def elements(self, length: float) -> int:
+        """Number of elements for a piece of this length (m)."""
+        return max(self.elements_per_piece, math.ceil(length / self.max_element_length - 1e-9))
+
+
+Damping = Annotated[
+    Union[Annotated[Ratio, Tag("scalar")],
+          Annotated[list[Ratio], Tag("list")]],
+    Discriminator(_scalar_or_list),
+]
+
+
+class Bridge(_Model):
+    """The deck: pieces laid end to end from x = 0, supports, modal damping and modes."""
+
+    pieces: list[Piece] = Field(min_length=1, description="Pieces from x = 0 along +x.")
+    supports: list[Support] = Field(
+        min_length=2, description="Supports (at least both ends, x = 0 and x = length).")
+    damping: Damping = Field(default=0.0, description=(
+        "Modal damping ratio (fraction of critical, 0 <= zeta < 1): one for all modes, or a "
+        "list with one per mode (length n_modes)."))
+    n_modes: Int = Field(default=10, ge=1, description="Number of modes kept.")
+    modal_method: Literal["exact", "fe"] = Field(
+        default="exact", description="exact (transfer matrix) | fe (Hermite finite elements).")
+    fe: FEMesh = Field(default=FEMesh(), description="Mesh for modal_method fe.")
+
+    @property
+    def length(self) -> float:
+        """Total length, m."""
+        return math.fsum(p.length for p in self.pieces)
+
+    def bounds(self) -> list[float]:
+        """Piece boundaries, m: [0, x1, ..., length]."""
+        out = [0.0]
+        for p in self.pieces:
+            out.append(out[-1] + p.length)
+        return out
+
+    def _locate(self, x: float, side: str = "right") -> tuple[int, float]:
+        b = self.bounds()
+        if not -POSITION_TOL <= x <= b[-1] + POSITION_TOL:
+            raise ValueError(f"x = {x:g} m is outside the bridge [0, {b[-1]:g}] m")
+        i = int(np.searchsorted(b, x, side=side)) - 1
+        i = min(max(i, 0), len(self.pieces) - 1)
+        return i, x - b[i]
+
+    def height(self, x: float, side: str = "right") -> float:
+        """Section height (m) at x; at a piece boundary side='left'|'right' picks the piece."""
+        i, s = self._locate(x, side)
+        return self.pieces[i].height_at(s)
+
+    def EI(self, x: float) -> float:
+        i, s = self._locate(x)
+        return self.pieces[i].EI_at(s)
+
+    def mass(self, x: float) -> float:
+        i, s = self._locate(x)
+        return self.pieces[i].mass_at(s)
+
+    def c_bottom(self, x: float) -> float:
+        i, s = self._locate(x)
+        return self.pieces[i].c_bottom_at(s)
+
+    def total_mass(self) -> float:
+        """Deck mass, kg."""
+        return math.fsum(p.total_mass() for p in self.pieces)
+
+    def damping_ratios(self) -> list[float]:
+        """Per-mode damping ratios (n_modes,)."""
+        if isinstance(self.damping, list):
+            return list(self.damping)
+        return [float(self.damping)] * self.n_modes
+
+
+class Crack(_Model):
+    """An open crack (massless rotational spring) at x, given by its depth or directly by its
+    flexibility lambda (m; rotation jump = lambda * w'' at the crack)."""
+
+    x: Float = Field(description="Crack position, m (strictly inside the bridge).")
+    depth: PosFloat | None = Field(default=None, description=(
+        "Crack depth from the bottom fibre, m (< section height): lambda = 5.346*h*f(depth/h)."))
+    flexibility: PosFloat | None = Field(default=None,
+                                      description="Rotational-spring flexibility lambda, m.")
+
+    @model_validator(mode="after")
+    def _one(self) -> "Crack":
+        if (self.depth is None) == (self.flexibility is None):
+            raise ValueError("give exactly one of depth (m) or flexibility (m)")
+        return self

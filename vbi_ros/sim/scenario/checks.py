@@ -1,0 +1,261 @@
+"""Cross-field rules of a scenario: the problems that refuse it (each located at the field it
+concerns, one line per problem) and the warnings about suspicious but legal values."""
+from __future__ import annotations
+
+import math
+from typing import TYPE_CHECKING, Any
+
+from pydantic import ValidationError
+from pydantic_core import InitErrorDetails, PydanticCustomError
+
+from vbi_ros.sim.scenario.bridge import HaunchPiece, RectangularPiece, TabulatedPiece
+from vbi_ros.sim.scenario.fields import POSITION_TOL
+from vbi_ros.sim.scenario.numerics import _newmark_critical
+from vbi_ros.sim.scenario.run import AfterLastVehicle
+from vbi_ros.sim.scenario.sensors import (
+    BRIDGE_SENSORS,
+    Accelerometer,
+    AxleAccelerometer,
+    BodyAccelerometer,
+    DisplacementSensor,
+)
+
+if TYPE_CHECKING:
+    from vbi_ros.sim.scenario.model import Scenario
+
+#: the Dimarogonas polynomial fit of the crack compliance is valid for depth/height <= 0.6
+CRACK_DEPTH_WARN_RATIO = 0.6
+#: shallower cracks (depth / section height) are refused: below it a crack changes the
+#: frequencies by < ~1e-8 (nothing a monitoring system could see) while its rotational
+#: spring, EI / lambda, is so stiff that the exact method's dynamic stiffness loses its
+#: conditioning (depth/h = 5e-7 fails, 5e-6 already costs 2e-6 of the first frequency)
+CRACK_DEPTH_MIN_RATIO = 1e-4
+#: the same bound as a flexibility: lambda = 5.346 h f(1e-4) (f(z) ~ 1.862 z^2) ~ 1e-7 h
+CRACK_FLEX_MIN_RATIO = 1e-7
+#: deepest section accepted, as a fraction of the bridge length (Euler-Bernoulli theory
+#: needs a slender beam; the paper's decks have 1/27 to 1/12)
+MAX_DEPTH_RATIO = 0.25
+#: largest ratio of the deepest to the shallowest section of a bridge (the paper's: 2.25)
+MAX_HEIGHT_VARIATION = 100.0
+#: largest decimation (solver rate / sensor rate): the elliptic anti-alias filter keeps its
+#: unit DC gain to 1e-12 up to 1e4 and loses it (3e-7) by 1e5
+MAX_DECIMATION = 10_000
+#: solver rate 1/dt above which a time step is refused (1 ns; the stamps are integer ns)
+MAX_SOLVER_RATE = 1e9
+
+
+def _semantic(loc: tuple, msg: str, value: Any = None) -> InitErrorDetails:
+    return InitErrorDetails(type=PydanticCustomError("semantic", "{msg}", {"msg": msg}),
+                            loc=loc, input=value)
+
+
+def _divides(rate: float, solver_rate: float) -> int | None:
+    """Decimation factor if rate divides solver_rate (to 1e-9 relative), else None."""
+    q = solver_rate / rate if rate > 0 else math.inf
+    if not math.isfinite(q):  # a rate of 5e-324 Hz, or a solver rate that overflowed
+        return None
+    k = round(q)
+    return k if k >= 1 and abs(q - k) <= 1e-9 * q else None
+
+
+
+def check(scn: Scenario) -> None:
+    """Raise a ValidationError listing every cross-field problem of ``scn`` (none: return)."""
+    errs: list[InitErrorDetails] = []
+    _bridge(scn, errs)
+    _cracks(scn, errs)
+    _vehicles(scn, errs)
+    rate = _rates(scn, errs)
+    _sensors(scn, errs, rate)
+    if errs:
+        raise ValidationError.from_exception_data("Scenario", errs)
+
+
+def _bridge(scn: Scenario, errs: list[InitErrorDetails]) -> None:
+    br = scn.bridge
+    L = br.length
+    tol = POSITION_TOL
+    # slenderness: an Euler-Bernoulli deck is long compared with its depth, and its
+    # depth varies within bounds (a 1e-11 m section would need a mesh of 1e11 elements)
+    heights = []
+    for i, p in enumerate(br.pieces):
+        hs = [p.h] if isinstance(p, RectangularPiece) else [p.h_start, p.h_end] \
+            if isinstance(p, HaunchPiece) else list(p.h) if isinstance(p, TabulatedPiece) \
+            else [p.height] if getattr(p, "height", None) is not None else []
+        heights += [(h, i) for h in hs]
+        if hs and max(hs) > MAX_DEPTH_RATIO * L:
+            errs.append(_semantic(("bridge", "pieces", i), f"section height {max(hs):g} m "
+                                  f"is more than {MAX_DEPTH_RATIO:g} of the bridge length "
+                                  f"{L:g} m: not a slender (Euler-Bernoulli) beam"))
+    if heights:
+        (hmin, imin), (hmax, _) = min(heights), max(heights)
+        if hmin * MAX_HEIGHT_VARIATION < hmax:
+            errs.append(_semantic(("bridge", "pieces", imin), f"section height {hmin:g} m "
+                                  f"is less than 1/{MAX_HEIGHT_VARIATION:g} of the deepest "
+                                  f"section ({hmax:g} m)"))
+    # supports
+    xs = [s.x for s in br.supports]
+    for i, s in enumerate(br.supports):
+        if s.x > L + tol:
+            errs.append(_semantic(("bridge", "supports", i, "x"),
+                                  f"{s.x:g} m is beyond the bridge end (length {L:g} m)", s.x))
+        for j in range(i):
+            if abs(xs[j] - s.x) <= tol:
+                errs.append(_semantic(("bridge", "supports", i, "x"),
+                                      f"{s.x:g} m duplicates supports[{j}]", s.x))
+    for end in (0.0, L):
+        if not any(abs(x - end) <= tol for x in xs):
+            errs.append(_semantic(("bridge", "supports"),
+                                  f"no support at the end x = {end:g} m (both ends need one)"))
+    if br.modal_method == "exact":
+        for i, p in enumerate(br.pieces):
+            if isinstance(p, TabulatedPiece):
+                errs.append(_semantic(("bridge", "modal_method"), f"exact cannot handle the "
+                                      f"tabulated pieces[{i}]; use fe", "exact"))
+                break
+    if isinstance(br.damping, list) and len(br.damping) != br.n_modes:
+        errs.append(_semantic(("bridge", "damping"),
+                              f"has {len(br.damping)} values, need n_modes = {br.n_modes} "
+                              "(or one scalar)"))
+
+
+def _cracks(scn: Scenario, errs: list[InitErrorDetails]) -> None:
+    br = scn.bridge
+    L = br.length
+    tol = POSITION_TOL
+    bounds = br.bounds()
+    for i, c in enumerate(scn.cracks):
+        loc = ("cracks", i)
+        if not tol < c.x < L - tol:
+            errs.append(_semantic(loc + ("x",), f"{c.x:g} m is not inside the bridge "
+                                  f"(0 < x < {L:g} m)", c.x))
+            continue
+        for j, s in enumerate(br.supports):
+            if abs(s.x - c.x) <= tol:
+                errs.append(_semantic(loc + ("x",), f"{c.x:g} m is on supports[{j}]; move "
+                                      "the crack off the support", c.x))
+        for j in range(i):
+            if abs(scn.cracks[j].x - c.x) <= tol:
+                errs.append(_semantic(loc + ("x",), f"{c.x:g} m duplicates cracks[{j}]", c.x))
+        hl, hr = br.height(c.x, "left"), br.height(c.x, "right")
+        if any(abs(b - c.x) <= tol for b in bounds) and abs(hl - hr) > 1e-9 * max(hl, hr):
+            errs.append(_semantic(loc + ("x",), f"{c.x:g} m is on a section change "
+                                  f"(height {hl:g} / {hr:g} m): crack depth ratio ambiguous",
+                                  c.x))
+        elif c.depth is not None and c.depth >= hl:
+            errs.append(_semantic(loc + ("depth",), f"{c.depth:g} m must be < the section "
+                                  f"height {hl:g} m at x = {c.x:g} m", c.depth))
+        elif c.depth is not None and c.depth < CRACK_DEPTH_MIN_RATIO * hl:
+            errs.append(_semantic(loc + ("depth",), f"{c.depth:g} m is too shallow to "
+                                  f"model: below {CRACK_DEPTH_MIN_RATIO:g} of the section "
+                                  f"height {hl:g} m the crack changes no frequency "
+                                  "measurably and its spring is numerically rigid; remove "
+                                  f"it or give depth >= {CRACK_DEPTH_MIN_RATIO * hl:.3g} m",
+                                  c.depth))
+        elif c.flexibility is not None and c.flexibility < CRACK_FLEX_MIN_RATIO * hl:
+            errs.append(_semantic(loc + ("flexibility",), f"{c.flexibility:g} m is too "
+                                  f"small to model (below {CRACK_FLEX_MIN_RATIO:g} of the "
+                                  f"section height {hl:g} m: numerically rigid); remove "
+                                  f"the crack or give >= {CRACK_FLEX_MIN_RATIO * hl:.3g} m",
+                                  c.flexibility))
+
+
+def _vehicles(scn: Scenario, errs: list[InitErrorDetails]) -> None:
+    ids = [v.id for v in scn.vehicles]
+    for i, v in enumerate(scn.vehicles):
+        if v.id in ids[:i]:
+            errs.append(_semantic(("vehicles", i, "id"), f"duplicate vehicle id {v.id!r}", v.id))
+
+
+def _rates(scn: Scenario, errs: list[InitErrorDetails]) -> float:
+    """Check dt and the output rates; return the solver rate 1/dt (Hz). A dt so small that
+    no rate can be checked against it raises at once with the problems found so far."""
+    rate = 1.0 / scn.solver.dt
+    if not math.isfinite(rate) or rate > MAX_SOLVER_RATE:
+        errs.append(_semantic(("solver", "dt"), f"{scn.solver.dt:g} s is too small (the "
+                              f"solver rate 1/dt must be <= {MAX_SOLVER_RATE:g} Hz)",
+                              scn.solver.dt))
+        raise ValidationError.from_exception_data("Scenario", errs)
+    if isinstance(scn.solver.duration, AfterLastVehicle) and not scn.vehicles:
+        errs.append(_semantic(("solver", "duration"),
+                              "after_last_vehicle needs at least one vehicle; give seconds"))
+    for key in ("clock_rate", "marker_rate"):
+        r = getattr(scn.output, key)
+        if _divides(r, rate) is None:
+            errs.append(_semantic(("output", key), f"{r:g} Hz must divide the solver rate "
+                                  f"1/dt = {rate:g} Hz", r))
+    return rate
+
+
+def _sensors(scn: Scenario, errs: list[InitErrorDetails], rate: float) -> None:
+    L = scn.bridge.length
+    tol = POSITION_TOL
+    ids = [v.id for v in scn.vehicles]
+    vmap = {v.id: v for v in scn.vehicles}
+    sids = [s.id for s in scn.sensors]
+    for i, s in enumerate(scn.sensors):
+        loc = ("sensors", i)
+        if s.id in sids[:i]:
+            errs.append(_semantic(loc + ("id",), f"duplicate sensor id {s.id!r}", s.id))
+        k = _divides(s.rate, rate)
+        if k is None:
+            errs.append(_semantic(loc + ("rate",), f"{s.rate:g} Hz must divide the solver "
+                                  f"rate 1/dt = {rate:g} Hz (an integer decimation)", s.rate))
+        elif k > MAX_DECIMATION:
+            errs.append(_semantic(loc + ("rate",), f"{s.rate:g} Hz is below 1/"
+                                  f"{MAX_DECIMATION:g} of the solver rate {rate:g} Hz (the "
+                                  "anti-alias filter cannot be built that narrow); allowed "
+                                  f">= {rate / MAX_DECIMATION:g} Hz", s.rate))
+        if isinstance(s, BRIDGE_SENSORS):
+            if not -tol <= s.x <= L + tol:
+                errs.append(_semantic(loc + ("x",), f"{s.x:g} m is outside the bridge "
+                                      f"(0 <= x <= {L:g} m)", s.x))
+        else:
+            v = vmap.get(s.vehicle)
+            if v is None:
+                errs.append(_semantic(loc + ("vehicle",), f"no vehicle with id {s.vehicle!r} "
+                                      f"(vehicles: {', '.join(ids) or 'none'})", s.vehicle))
+            elif isinstance(s, BodyAccelerometer) and not v.has_body:
+                errs.append(_semantic(loc + ("vehicle",), f"vehicle {v.id!r} ({v.type}) has "
+                                      "no body; body_accelerometer needs sdof or truck7dof",
+                                      s.vehicle))
+            elif isinstance(s, AxleAccelerometer) and s.axle >= v.n_axles:
+                errs.append(_semantic(loc + ("axle",), f"vehicle {v.id!r} ({v.type}) has "
+                                      f"{v.n_axles} axle(s); axle must be < {v.n_axles}",
+                                      s.axle))
+
+
+def warnings(scn: Scenario) -> list[str]:
+    """Suspicious but legal values of ``scn``, one line each (see also :func:`dt_warning`)."""
+    out: list[str] = []
+    br = scn.bridge
+    for i, c in enumerate(scn.cracks):
+        if c.depth is not None:
+            h = br.height(c.x)
+            if c.depth > CRACK_DEPTH_WARN_RATIO * h:
+                out.append(f"cracks[{i}].depth: {c.depth:g} m is {100 * c.depth / h:.0f} % of "
+                           f"the section height {h:g} m (> 60 %: beyond the range the "
+                           "Dimarogonas compliance fit was made for)")
+    s = scn.solver
+    if s.beta < (s.gamma + 0.5) ** 2 / 4.0:
+        crit = _newmark_critical(s.beta, s.gamma)
+        out.append(f"solver.beta: Newmark beta={s.beta:g}, gamma={s.gamma:g} is only "
+                   f"conditionally stable (needs omega_max*dt < {crit:.4g})")
+    rigid = [sp.x for sp in br.supports if sp.type != "spring"]
+    for i, sn in enumerate(scn.sensors):
+        if not sn.anti_alias and scn.decimation(sn) > 1:
+            out.append(f"sensors[{i}].anti_alias: off while decimating {scn.decimation(sn)}:1 "
+                       "(content above rate/2 aliases)")
+        if isinstance(sn, (Accelerometer, DisplacementSensor)) and any(
+                abs(sn.x - x) <= POSITION_TOL for x in rigid):
+            out.append(f"sensors[{i}].x: {sn.x:g} m is on a rigid support (reads zero)")
+    if scn.vehicles and not isinstance(s.duration, AfterLastVehicle):
+        L = br.length
+        for i, v in enumerate(scn.vehicles):
+            if v.deck_entry_time() >= scn.duration_s:
+                out.append(f"vehicles[{i}]: reaches the deck at {v.deck_entry_time():g} s, "
+                           f"after the run ends ({scn.duration_s:g} s)")
+            elif v.exit_time(L) > scn.duration_s:
+                out.append(f"vehicles[{i}]: still on the deck when the run ends "
+                           f"({scn.duration_s:g} s; it leaves at {v.exit_time(L):.4g} s)")
+    return out
