@@ -252,7 +252,7 @@ class Bridge(_Model):
             out.append(out[-1] + p.length)
         return out
 
-    def _locate(self, x: float, side: str = "right") -> tuple[int, float]:
+    def _locate(self, x: float, side: Literal["left", "right"] = "right") -> tuple[int, float]:
         b = self.bounds()
         if not -POSITION_TOL <= x <= b[-1] + POSITION_TOL:
             raise ValueError(f"x = {x:g} m is outside the bridge [0, {b[-1]:g}] m")
@@ -260,7 +260,7 @@ class Bridge(_Model):
         i = min(max(i, 0), len(self.pieces) - 1)
         return i, x - b[i]
 
-    def height(self, x: float, side: str = "right") -> float:
+    def height(self, x: float, side: Literal["left", "right"] = "right") -> float:
         """Section height (m) at x; at a piece boundary side='left'|'right' picks the piece."""
         i, s = self._locate(x, side)
         return self.pieces[i].height_at(s)

@@ -5,7 +5,7 @@ from __future__ import annotations
 import difflib
 import json
 import typing
-from typing import Annotated, Any, Iterable, Union
+from typing import Annotated, Any, Iterable, Mapping, Union
 
 from pydantic import BaseModel, Tag, ValidationError
 
@@ -109,7 +109,7 @@ def _loc_text(loc: Iterable) -> str:
     return out or "(top level)"
 
 
-def _message(e: dict, loc: tuple) -> str:
+def _message(e: Mapping[str, Any], loc: tuple) -> str:
     t, ctx, got = e["type"], e.get("ctx") or {}, e.get("input")
     ops = {"greater_than": ("gt", ">"), "greater_than_equal": ("ge", ">="),
            "less_than": ("lt", "<"), "less_than_equal": ("le", "<=")}

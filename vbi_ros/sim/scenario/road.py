@@ -79,8 +79,11 @@ class RoughRoad(_Model):
         n0 = N0[self.convention]
         if self.phi_n0 is not None:
             return self.phi_n0, n0
+        letter = self.iso_letter
+        assert self.class_ is not None   # exactly one of class, phi_n0 (checked on load)
         if self.convention == "iso8608":
-            mean = ISO8608_MEAN[self.iso_letter]
+            assert letter is not None
+            mean = ISO8608_MEAN[letter]
             lo, hi = mean / 2.0, mean * 2.0
         else:
             lo, hi = PAPER_TABLE1[self.class_]

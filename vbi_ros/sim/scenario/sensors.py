@@ -26,7 +26,10 @@ class Noise(_Model):
 
     def rms_at(self, rate: float) -> float:
         """RMS (sensor unit) of the noise in samples taken at ``rate`` Hz."""
-        return self.rms if self.rms is not None else self.density * math.sqrt(rate / 2.0)
+        if self.rms is not None:
+            return self.rms
+        assert self.density is not None   # exactly one of rms, density (_one)
+        return self.density * math.sqrt(rate / 2.0)
 
 
 class ADC(_Model):
