@@ -14,4 +14,6 @@ Layers (each imports only the ones before it):
 Units are SI throughout; axes follow REP 103 (x along the bridge, z up).
 """
 
+__all__ = ["__version__"]
+
 __version__ = "0.1.0"

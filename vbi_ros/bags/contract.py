@@ -24,6 +24,9 @@ from vbi_ros import _yaml
 from vbi_ros.bags.schemas import CONTRACT_TYPES, SCHEMA_DIR, type_hash
 from vbi_ros.errors import ConfigError
 
+__all__ = ["CONTRACT_PATH", "INFINITE", "make_qos", "FieldSpec", "TopicSpec", "Contract",
+           "parse_contract", "load_contract", "render_markdown"]
+
 CONTRACT_PATH = SCHEMA_DIR / "contract.yaml"
 
 #: rmw "infinite" duration as rosbag2 (Jazzy, Fast DDS) records it for unset deadlines etc.

@@ -14,6 +14,8 @@ from vbi_ros.bags.integrity import completeness_lines
 from vbi_ros.bags.reader import check_counts, read_bag
 from vbi_ros.errors import BagError
 
+__all__ = ["bag_info", "scenario_summary", "format_info"]
+
 
 def bag_info(bag_dir) -> dict:
     """Summary of a bag: times (ns), counts, topics, files, compression, ground truth."""

@@ -11,6 +11,8 @@ from __future__ import annotations
 
 import json
 
+__all__ = ["RECORDING_KEY", "RECOVERY_KEY", "completeness_lines"]
+
 RECORDING_KEY = "vbi_ros.recording"
 RECOVERY_KEY = "vbi_ros.recovery"
 

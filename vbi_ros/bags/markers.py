@@ -661,4 +661,4 @@ class MarkerStream:
 
 
 __all__ = ["MarkerStream", "BulkEncoder", "marker_specs", "encode_specs", "encode_scene", "decode",
-           "MARKER_TYPE", "RGBA"]
+           "MARKER_TYPE", "RGBA", "ADD", "FRAME"]

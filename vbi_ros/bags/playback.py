@@ -8,6 +8,9 @@ from pathlib import Path
 
 from vbi_ros.errors import ConfigError
 
+__all__ = ["CLOCK_TOPIC", "DEPTH_SECONDS", "MIN_DEPTH", "PlaybackTopic", "Playback",
+           "default_depth", "plan", "add_play_arguments"]
+
 CLOCK_TOPIC = "/clock"
 #: a player's history when the bag does not say (offered QoS from discovery: history
 #: unknown, depth 0): this many seconds of the topic's recorded rate, at least MIN_DEPTH

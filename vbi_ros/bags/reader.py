@@ -31,6 +31,9 @@ from vbi_ros.bags.contract import load_contract
 from vbi_ros.bags.files import METADATA_MAX_BYTES, open_bag_file, read_bag_text
 from vbi_ros.errors import BagError
 
+__all__ = ["MAGIC", "McapScan", "scan_mcap", "read_metadata_yaml", "check_metadata",
+           "check_counts", "RawBag", "read_bag", "Series", "BagData", "load"]
+
 MAGIC = b"\x89MCAP0\r\n"
 
 

@@ -9,6 +9,8 @@ from pathlib import Path
 
 from vbi_ros.bags.headless import write_bag
 
+__all__ = ["SAMPLES", "DEFAULT_DIR", "write_samples", "markdown_table"]
+
 #: bag name -> scenario preset
 SAMPLES = {
     "ex1_intact": "paper-ex1-intact",

@@ -15,6 +15,8 @@ import sys
 from vbi_ros import _malloc
 from vbi_ros.errors import ConfigError, VbiError
 
+__all__ = ["COMMANDS", "build_parser", "LIMITED", "main"]
+
 #: subcommand -> module under vbi_ros.cli (imported lazily, so a missing optional
 #: dependency of one command never breaks the others)
 COMMANDS = {

@@ -14,6 +14,8 @@ import numpy as np
 from vbi_ros.errors import InputError
 from vbi_ros.physics.modal_basis import ModalBasis
 
+__all__ = ["quintic_hermite", "Pieces", "BeamModes"]
+
 
 def _derivative_coefs(c: np.ndarray) -> np.ndarray:
     """Coefficients (n_int, deg, nm) of d/dt of the polynomials c (n_int, deg+1, nm)."""

@@ -19,6 +19,9 @@ from vbi_ros.errors import InputError
 from vbi_ros.physics.crack import Crack
 from vbi_ros.physics.crack import flexibility as crack_flexibility
 
+__all__ = ["Piece", "UniformPiece", "HaunchPiece", "TabulatedPiece", "SUPPORT_KINDS", "Support",
+           "Beam"]
+
 
 def _pos(name: str, value) -> float:
     try:

@@ -15,6 +15,8 @@ import numpy as np
 
 from vbi_ros.errors import InputError
 
+__all__ = ["DIMAROGONAS_COEFFS", "dimarogonas_f", "flexibility", "Crack", "f"]
+
 #: coefficients of zeta^2 ... zeta^10 in Dimarogonas' f(zeta)
 DIMAROGONAS_COEFFS = {
     # as printed in the seed paper (default)

@@ -41,6 +41,8 @@ from vbi_ros.physics._members import (
 from vbi_ros.physics._mesh import assemble_dense, build_mesh, expand
 from vbi_ros.physics._piecewise import BeamModes, quintic_hermite
 
+__all__ = ["ExactModel", "natural_frequencies", "exact_modes", "evaluate_exact"]
+
 #: first clamped-clamped frequency parameter of a uniform beam (k L = 4.730...)
 _KL_CC1 = 4.730040744862704
 _GAUSS_X, _GAUSS_W = np.polynomial.legendre.leggauss(20)

@@ -20,6 +20,8 @@ from vbi_ros.errors import InputError
 from vbi_ros.physics._mesh import add_springs, build_mesh, expand
 from vbi_ros.physics._piecewise import BeamModes
 
+__all__ = ["element_matrices", "fe_modes"]
+
 _GX, _GW = np.polynomial.legendre.leggauss(6)
 _S = 0.5 * (_GX + 1.0)
 

@@ -12,6 +12,8 @@ import numpy as np
 
 from vbi_ros.errors import InputError
 
+__all__ = ["ModalBasis", "SimplySupportedModes"]
+
 
 class ModalBasis(ABC):
     """Mass-normalised modes of a beam of length :attr:`length` (m).

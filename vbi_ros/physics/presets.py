@@ -10,6 +10,9 @@ from vbi_ros.errors import InputError
 from vbi_ros.physics.beam import Beam, HaunchPiece, UniformPiece
 from vbi_ros.physics.crack import Crack
 
+__all__ = ["EX1", "EX2", "EX3", "ONE", "THREE", "PRESETS", "ASSUMPTIONS", "SEED_FREQUENCIES",
+           "get_beam", "intact_name"]
+
 # ---- Example 1: simply supported steel beam (seed section 3.1) ----------------------------
 EX1 = dict(length=50.0, E=2.1e11, rho=7860.0, width=0.5, height=1.0, crack_depth=0.5)
 # ---- Example 2: three equal spans, stepped EI (seed section 3.2, after Yin et al.) -------

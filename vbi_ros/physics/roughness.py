@@ -32,6 +32,10 @@ import numpy as np
 from vbi_ros import _cache
 from vbi_ros.errors import InputError
 
+__all__ = ["ISO_N0", "PAPER_N0", "ISO8608_CLASSES", "PAPER_TABLE1_CLASSES", "PAPER_NAME_TO_ISO",
+           "CONVENTIONS", "LEVELS", "TRACKS", "DEFAULT_N1", "DEFAULT_N2", "DEFAULT_DX", "class_gd",
+           "convert_gd", "iso_class_of", "rms_closed_form", "SmoothRoad", "RoadProfile"]
+
 ISO_N0 = 0.1  # cycle/m, ISO 8608 reference spatial frequency
 PAPER_N0 = 1.0 / (2.0 * np.pi)  # cycle/m, the paper's "discontinuity frequency"
 

@@ -29,6 +29,9 @@ import numpy as np
 
 from vbi_ros.errors import InputError
 
+__all__ = ["G", "TRACKS", "Wheel", "VehicleModel", "MovingForce", "MovingMass", "SprungMass",
+           "Truck7DOF", "PAPER_EX2_SPEED", "PAPER_EX3_SPEED", "paper_ex2_sdof"]
+
 #: standard gravity, m/s^2 (acts along -z)
 G = 9.80665
 

@@ -5,6 +5,8 @@ import numpy as np
 
 from vbi_ros.plots.style import COLORS, CYCLE, new_figure, save, style
 
+__all__ = ["plot_modes"]
+
 
 def plot_modes(series, n_shapes: int = 3, path=None, title: str = "", n_points: int = 1201):
     """Plot the first ``n_shapes`` mode shapes of several beams, one subplot per mode.

@@ -20,6 +20,8 @@ from matplotlib.rcsetup import cycler
 
 from vbi_ros.errors import ConfigError
 
+__all__ = ["WIDTH", "ROW_HEIGHT", "DPI", "COLORS", "CYCLE", "RC", "style", "new_figure", "save"]
+
 #: figure width for one column of a report, inches; height per subplot row, inches
 WIDTH = 6.5
 ROW_HEIGHT = 2.2

@@ -5,6 +5,8 @@ import importlib
 
 from vbi_ros.errors import ConfigError
 
+__all__ = ["get_message", "string_list_parameter", "as_number", "declare_number"]
+
 
 def get_message(msgtype: str):
     """The Python message class of ``pkg/msg/Type`` (e.g. ``sensor_msgs/msg/Imu``)."""

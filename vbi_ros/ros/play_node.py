@@ -30,6 +30,9 @@ from vbi_ros.ros.interfaces import get_message
 from vbi_ros.ros.process import report_failure, run_node
 from vbi_ros.ros.qos import qos_from_dict
 
+__all__ = ["NODE_NAME", "SETTLE_S", "SETTLE_MIN_S", "SETTLE_MAX_S", "PlayerNode", "play", "main",
+           "run"]
+
 NODE_NAME = "vbi_player"
 #: discovery has settled when the matched subscribers stayed the same this long (s) ...
 SETTLE_S = 1.5

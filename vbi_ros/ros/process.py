@@ -13,6 +13,8 @@ from rclpy.exceptions import ParameterException
 from vbi_ros import _malloc
 from vbi_ros.errors import VbiError
 
+__all__ = ["DEBUG_ENV", "report_failure", "run_node"]
+
 #: set (to anything but "" or "0") to print the traceback of an internal failure
 DEBUG_ENV = "VBI_ROS_DEBUG"
 

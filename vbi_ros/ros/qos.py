@@ -18,6 +18,8 @@ from rclpy.qos import (
 
 from vbi_ros.errors import ConfigError
 
+__all__ = ["qos_from_dict", "qos_to_dict"]
+
 _REL = {"reliable": ReliabilityPolicy.RELIABLE, "best_effort": ReliabilityPolicy.BEST_EFFORT,
         "system_default": ReliabilityPolicy.SYSTEM_DEFAULT,
         "best_available": ReliabilityPolicy.SYSTEM_DEFAULT,

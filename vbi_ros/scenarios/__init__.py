@@ -4,6 +4,8 @@ from __future__ import annotations
 
 from importlib import resources
 
+__all__ = ["preset_dir", "list_presets"]
+
 
 def preset_dir():
     """This folder (a :mod:`importlib.resources` traversable)."""

@@ -27,6 +27,9 @@ from vbi_ros.shm.messages import Encoder, topics
 from vbi_ros.shm.pipeline import MonitorPipeline, WindowResult
 from vbi_ros.shm.truth import TRUTH_TOPIC
 
+__all__ = ["ACCEL_KEY", "MonitorRun", "select_sensors", "monitor_bag", "CSV_FIELDS", "write_csv",
+           "write_outputs"]
+
 ACCEL_KEY = "bridge_accel"
 
 

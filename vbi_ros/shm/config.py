@@ -6,6 +6,8 @@ from dataclasses import asdict, dataclass, fields
 
 from vbi_ros.errors import ConfigError
 
+__all__ = ["MonitorConfig"]
+
 
 @dataclass(frozen=True)
 class MonitorConfig:

@@ -11,6 +11,8 @@ from vbi_ros.shm.messages import Outputs
 from vbi_ros.shm.score import ALARM_LEVEL, STALE_LEVEL
 from vbi_ros.shm.truth import TruthTimeline
 
+__all__ = ["score_figure"]
+
 
 def score_figure(outputs: Outputs, truth: TruthTimeline, path, title: str = "") -> None:
     """Write a PNG: top, the indicator (log scale) and its threshold over sim time, damage

@@ -19,6 +19,9 @@ import numpy as np
 from vbi_ros.errors import ConfigError
 from vbi_ros.shm.config import MonitorConfig
 
+__all__ = ["EXTRA_HINT", "CLUSTERING_STEPS", "Mode", "require_pyoma2", "band", "real_shape",
+           "identify", "mac"]
+
 EXTRA_HINT = "pip install 'vbi_ros[shm]'"
 
 

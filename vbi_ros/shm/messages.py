@@ -17,6 +17,9 @@ from vbi_ros.bags.cdr import FixedEncoder, encode_string, to_stamp_ns
 from vbi_ros.bags.contract import TopicSpec, load_contract
 from vbi_ros.errors import BagError
 
+__all__ = ["KEYS", "ALARM_NAME", "LEVELS", "topics", "modes_payload", "Encoder", "ModesRecord",
+           "AlarmRecord", "Outputs", "read_outputs"]
+
 KEYS = ("shm_modes", "shm_indicator", "shm_alarm")
 ALARM_NAME = "vbi_monitor: damage alarm"
 #: diagnostic_msgs/DiagnosticStatus levels used by the alarm topic

@@ -13,6 +13,9 @@ import numpy as np
 from vbi_ros.shm.messages import Outputs
 from vbi_ros.shm.truth import TruthTimeline
 
+__all__ = ["ALARM_LEVEL", "STALE_LEVEL", "DAY_S", "ModeScore", "OnsetScore", "Score",
+           "match_truth", "score_frequencies", "score", "table"]
+
 ALARM_LEVEL = 2     # diagnostic_msgs/DiagnosticStatus.ERROR
 STALE_LEVEL = 3     # not monitoring (training)
 DAY_S = 86400.0

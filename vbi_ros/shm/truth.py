@@ -19,6 +19,8 @@ import numpy as np
 
 from vbi_ros.errors import BagError
 
+__all__ = ["TRUTH_TOPIC", "TruthState", "Onset", "TruthTimeline"]
+
 TRUTH_TOPIC = "/vbi/ground_truth"
 
 

@@ -14,6 +14,9 @@ from vbi_ros.physics.roughness import RoadProfile
 from vbi_ros.physics.solver import CoupledSolver, VehicleRun
 from vbi_ros.sim import scenario as sc
 
+__all__ = ["build_piece", "build_beam", "modal_options", "build_vehicle_model", "build_runs",
+           "path_extent", "build_road", "build_solver"]
+
 
 def build_piece(p) -> pb.Piece:
     """One scenario piece -> a physics piece."""

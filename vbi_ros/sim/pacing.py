@@ -9,6 +9,8 @@ import time
 
 from vbi_ros.errors import InputError
 
+__all__ = ["CHUNK_GROWTH", "Pacer"]
+
 #: how much larger than ``max_chunk`` a call may grant above real time (see :class:`Pacer`)
 CHUNK_GROWTH = 5.0
 

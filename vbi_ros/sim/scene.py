@@ -380,4 +380,5 @@ class _Row:
 
 
 __all__ = ["Scene", "SceneBatch", "SceneBuilder", "VehicleBox", "auto_scale",
-           "static_reference_deflection", "quaternion_rpy", "rotate"]
+           "static_reference_deflection", "quaternion_rpy", "rotate", "BODY_HEIGHT",
+           "WHEEL_RADIUS"]

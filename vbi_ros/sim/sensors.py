@@ -19,6 +19,9 @@ import numpy as np
 from vbi_ros.errors import InputError
 from vbi_ros.sim import _signal as signal  # scipy.signal without its import on a run's path
 
+__all__ = ["AA_PASSBAND", "AA_STOPBAND", "AA_RIPPLE_DB", "AA_ATTEN_DB", "sensor_seed",
+           "design_antialias", "SignalChain", "process_chains"]
+
 #: anti-alias design, as fractions of the output rate fs and in dB (docs/sensors.md)
 AA_PASSBAND = 0.4  # pass-band edge, x fs (80 % of the output Nyquist)
 AA_STOPBAND = 0.5  # stop-band edge, x fs (the output Nyquist)
