@@ -77,7 +77,7 @@ def per_chunk(rate_hz: float, chunk_s: float) -> int:
 class FlowGate:
     """Per reliable publisher: messages sent since all its subscribers acknowledged."""
 
-    def __init__(self):
+    def __init__(self) -> None:
         self._entries: dict[str, list] = {}   # key -> [publisher, depth, pending]
 
     def add(self, key: str, publisher, depth: int) -> None:

@@ -28,6 +28,7 @@ import json
 import sys
 import time
 from concurrent.futures import ThreadPoolExecutor
+from typing import Any
 
 import numpy as np
 import rclpy
@@ -56,16 +57,18 @@ TICK_S = 0.2      # wall s between handing the received samples to the pipeline'
 class MonitorNode(Node):
     """Accelerometer streams in, harness topics out."""
 
-    def __init__(self, **kwargs):
+    def __init__(self, **kwargs: Any) -> None:
         super().__init__(NODE_NAME, **kwargs)
         require_pyoma2()
-        values = {}
+        values: dict[str, Any] = {}   # int or float, as the field is
         for f in dataclasses.fields(MonitorConfig):
+            default = f.default
+            assert isinstance(default, (int, float))   # every setting has a number default
             if f.type == "int":
-                self.declare_parameter(f.name, int(f.default))
+                self.declare_parameter(f.name, int(default))
                 values[f.name] = int(self.get_parameter(f.name).value)
             else:
-                values[f.name] = declare_number(self, f.name, float(f.default))
+                values[f.name] = declare_number(self, f.name, float(default))
         self.config = MonitorConfig(**values)
         self.declare_parameter("sensors", Parameter.Type.STRING_ARRAY)
         self.declare_parameter("temperature_topic", "")
@@ -94,7 +97,7 @@ class MonitorNode(Node):
         self.results = 0
         self.last = None
         self.failed: Exception | None = None
-        self.enc = None
+        self.enc: Encoder | None = None           # made with the pipeline
         # identification takes ~1 s a window: it runs on one worker thread, in order, so the
         # executor keeps taking samples off the DDS queues meanwhile
         self._worker = ThreadPoolExecutor(max_workers=1, thread_name_prefix="vbi_monitor")
@@ -220,10 +223,14 @@ class MonitorNode(Node):
                 self._publish(self.pipeline.push(sid, *decoded[sid]))
 
     def _publish(self, results) -> None:
+        if not results:
+            return
+        enc = self.enc
+        assert enc is not None   # results come from the pipeline, made with the encoder
         for r in results:
-            self.pubs["shm_modes"].publish(self.enc.modes(r, self.sensors))
-            self.pubs["shm_indicator"].publish(self.enc.indicator(r))
-            self.pubs["shm_alarm"].publish(self.enc.alarm(r))
+            self.pubs["shm_modes"].publish(enc.modes(r, self.sensors))
+            self.pubs["shm_indicator"].publish(enc.indicator(r))
+            self.pubs["shm_alarm"].publish(enc.alarm(r))
             self.results += 1
             self.last = r
             self.get_logger().info(

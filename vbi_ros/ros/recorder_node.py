@@ -26,6 +26,7 @@ import json
 import re
 import sys
 import threading
+from typing import Any
 
 import rclpy
 from diagnostic_msgs.msg import DiagnosticArray
@@ -77,7 +78,7 @@ def adapted_qos(offered: list[QoSProfile], depth: int = 1000) -> QoSProfile:
 class RecorderNode(Node):
     """Subscribes (raw) to the selected topics as they appear and writes every message."""
 
-    def __init__(self, **kwargs):
+    def __init__(self, **kwargs: Any) -> None:
         super().__init__(NODE_NAME, **kwargs)
         self.declare_parameter("output", "")
         self.declare_parameter("topics", Parameter.Type.STRING_ARRAY)

@@ -28,6 +28,7 @@ import argparse
 import json
 import sys
 import time
+from typing import Any
 
 import rclpy
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
@@ -93,7 +94,7 @@ def check_marker_scale(value) -> float:
 class SimNode(Node):
     """Publishes a :class:`Simulation`'s streams in simulated time."""
 
-    def __init__(self, **kwargs):
+    def __init__(self, **kwargs: Any) -> None:
         super().__init__(NODE_NAME, **kwargs)
         self.declare_parameter("scenario", "default")
         rtf = check_factor(declare_number(
@@ -172,7 +173,7 @@ class SimNode(Node):
             if self.markers.qos.get("reliability") == "reliable":
                 self.published[self.markers.topic] = 0
                 self.gate.add("markers", self.marker_pub, self.markers.qos.get("depth", 10))
-        self._held_since = None
+        self._held_since: float | None = None   # since when flow control holds the sim
         self._publish_ground_truth()
 
         from rclpy.qos import QoSProfile

@@ -21,7 +21,7 @@ import numpy as np
 class TemperatureModel:
     """Per-track linear model of frequency on temperature, fitted once on training data."""
 
-    def __init__(self):
+    def __init__(self) -> None:
         self.a: np.ndarray = np.zeros(0)
         self.b: np.ndarray = np.zeros(0)
         self.uses_temperature = False

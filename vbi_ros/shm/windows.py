@@ -33,7 +33,7 @@ class Window:
 
 
 class _Channel:
-    def __init__(self):
+    def __init__(self) -> None:
         self.t: list[np.ndarray] = []
         self.v: list[np.ndarray] = []
         self.dt: float | None = None
