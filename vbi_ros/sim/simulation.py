@@ -116,7 +116,9 @@ def _process_while(chains, values: np.ndarray, active: np.ndarray) -> list:
         for a, b in zip(bounds[:-1], bounds[1:]):
             if active[a]:
                 i, m, c = chain.process(values[a:b, col:col + chain.dims])
-                idx.append(i + a), meas.append(m), clean.append(c)
+                idx.append(i + a)
+                meas.append(m)
+                clean.append(c)
             else:
                 chain.skip(b - a)
         out.append((np.concatenate(idx), np.vstack(meas), np.vstack(clean)))
@@ -302,7 +304,7 @@ class Simulation:
                           f"{self.estimate.modal_seconds:.2g} s...")
         with _located(self.name, "bridge (modal analysis of the pieces, supports and cracks)"):
             self.modes = _beam_modes(scenario, self.beam)
-        self._intact_omega = None
+        self._intact_omega: np.ndarray | None = None
         self.warnings = list(scenario.warnings())
         w = sc.dt_warning(self.dt, float(self.modes.omega[-1]), scenario.solver.beta,
                           scenario.solver.gamma)
@@ -584,7 +586,7 @@ class Simulation:
                                                        np.empty((0, info.dims)))
             return batch
         first_step = parts[0][0]
-        out = {info.id: ([], [], []) for info in self.sensors}
+        out: dict[str, tuple[list, list, list]] = {info.id: ([], [], []) for info in self.sensors}
         for start, rows in parts:
             # every chain of every sensor at once (one filter call per anti-alias design);
             # a vehicle's sensors only while it is active (no stream before it starts or
@@ -669,6 +671,7 @@ class Simulation:
         scn = self.scenario
         cracks = []
         for c in self.beam.cracks:
+            assert c.flexibility is not None   # the beam resolves each crack's flexibility
             h = self.beam.height(c.x)
             cracks.append({"x": float(c.x),
                            "depth": None if c.depth is None else float(c.depth),
@@ -695,7 +698,8 @@ class Simulation:
             "sensors": [{"id": s.id, "type": s.type, "rate_hz": s.rate,
                          "x": getattr(s.spec, "x", None), "vehicle": s.vehicle,
                          "channels": list(s.channels),
-                         "noise_variance": [float(v) for v in s.noise_variance]}
+                         "noise_variance": [float(v) for v in s.noise_variance]
+                         if s.noise_variance is not None else []}
                         for s in self.sensors],
             "seed": self.seed,
             "road_seed": self._road_seed,
