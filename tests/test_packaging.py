@@ -33,7 +33,7 @@ def fresh_prefix(tmp_path_factory) -> Path:
     tmp = tmp_path_factory.mktemp("install")
     src = tmp / "src"  # build from a copy: building writes build/ and *.egg-info
     skip = shutil.ignore_patterns(".git", ".venv", "build", "*.egg-info", "__pycache__",
-                                  ".pytest_cache")
+                                  ".pytest_cache", ".mypy_cache")
     shutil.copytree(REPO, src, ignore=lambda d, names: skip(d, names) | (
         {"bags"} if Path(d) == REPO else set()))  # the sample bags, not vbi_ros/bags
     wheels = tmp / "wheels"
@@ -127,3 +127,14 @@ def test_installed_package_has_the_reproduce_report_template(fresh_prefix):
     assert out.returncode == 0, out.stderr
     path, n, found = out.stdout.split()
     assert path.startswith(str(fresh_prefix)) and int(n) >= 10 and found == "True"
+
+
+def test_installed_package_is_marked_typed(fresh_prefix):
+    """PEP 561: the installed package carries py.typed, so type checkers read its annotations."""
+    env = {k: v for k, v in os.environ.items() if k != "PYTHONPATH"}
+    code = "import pathlib, vbi_ros; print(pathlib.Path(vbi_ros.__file__).with_name('py.typed'))"
+    out = subprocess.run([str(fresh_prefix / "bin" / "python"), "-c", code], env=env,
+                         capture_output=True, text=True, cwd="/")
+    assert out.returncode == 0, out.stderr
+    marker = Path(out.stdout.strip())
+    assert marker.is_relative_to(fresh_prefix) and marker.is_file(), marker
