@@ -19,6 +19,9 @@ import re
 
 import numpy as np
 
+__all__ = ["ENCAPSULATION", "LAYOUTS", "to_stamp_ns", "FixedEncoder", "read_strings",
+           "encode_string", "decode_string", "encoder_for"]
+
 ENCAPSULATION = b"\x00\x01\x00\x00"  # CDR little endian, options 0
 
 # (name, kind, count): kind "time" (int32 sec, uint32 nanosec), "string", "f8"

@@ -51,6 +51,8 @@ from vbi_ros.bags.writer import (
 )
 from vbi_ros.errors import BagError
 
+__all__ = ["MAGIC", "FileReport", "RecoveryReport", "rebuild_metadata", "recover"]
+
 MAGIC = b"\x89MCAP0\r\n"
 _COMPRESSIONS = ("", "zstd", "lz4")
 #: largest chunk (uncompressed) accepted when resynchronising on corrupt data

@@ -49,6 +49,9 @@ from vbi_ros.bags.contract import load_contract, make_qos
 from vbi_ros.bags.schemas import message_definition, type_hash
 from vbi_ros.errors import BagError, ConfigError
 
+__all__ = ["ROS_DISTRO", "PRESETS", "GROUND_TRUTH_TOPIC", "LOCK_NAME", "metadata_yaml",
+           "BagWriter", "normalize_path", "make_bag_dir", "write_metadata_yaml"]
+
 ROS_DISTRO = "jazzy"
 #: compression presets as rosbag2's MCAP plugin names them -> (mcap compression, chunk bytes).
 #: mcap-python compresses zstd at its fixed default level (3) for both zstd presets.
