@@ -28,6 +28,7 @@ import zlib
 from dataclasses import dataclass, field
 from io import BytesIO
 from pathlib import Path
+from typing import IO, cast
 
 import numpy as np
 import yaml
@@ -289,7 +290,9 @@ def _scan_file(path: Path) -> _FileScan:
     s_schemas, s_channels, s_count, s_start = _read_summary(buf, size, scan)
     data_end = s_start if s_start is not None else size
     rep.expected_messages = s_count
-    schemas, channels, messages = {}, {}, []
+    schemas: dict[int, Schema] = {}
+    channels: dict[int, Channel] = {}
+    messages = []
     lost = 0
     bad_chunks = 0
     unchecked = 0
@@ -496,7 +499,7 @@ def _rewrite(scan: McapScan, out: Path, compression: str, custom: dict,
     ctype, chunk = PRESETS[compression]
     sink = _DirectFile(out)
     try:
-        w = _McapFile(sink, chunk_size=chunk, compression=ctype)
+        w = _McapFile(cast(IO[bytes], sink), chunk_size=chunk, compression=ctype)   # file-like
         w.start(profile="ros2", library=scan.library or "vbi_ros (recovered)")
         if custom:
             w.add_metadata("vbi_ros", dict(custom))
@@ -584,7 +587,8 @@ def rebuild_metadata(scans: list[tuple[str, McapScan]], custom: dict) -> dict:
     """metadata.yaml content (rosbag2 v9) computed from the files themselves."""
     only = [s for _, s in scans]
     files = []
-    lo_all, hi_all = None, None
+    lo_all: int | None = None
+    hi_all: int | None = None
     for name, s in scans:
         times = np.fromiter((m.log_time for m in s.messages), dtype=np.int64,
                             count=len(s.messages))
@@ -598,7 +602,8 @@ def rebuild_metadata(scans: list[tuple[str, McapScan]], custom: dict) -> dict:
     return {
         "version": 9,
         "storage_identifier": "mcap",
-        "duration": {"nanoseconds": (hi_all - lo_all) if lo_all is not None else 0},
+        "duration": {"nanoseconds": (hi_all - lo_all)
+                     if lo_all is not None and hi_all is not None else 0},
         "starting_time": {"nanoseconds_since_epoch": lo_all or 0},
         "message_count": sum(f["message_count"] for f in files),
         "topics_with_message_count": _topics(only),

@@ -34,7 +34,9 @@ import fcntl
 import json
 import os
 import struct
+from collections.abc import Sequence
 from pathlib import Path
+from typing import IO, cast
 
 import numpy as np
 from mcap.opcode import Opcode
@@ -111,6 +113,8 @@ class _FastIndex(MessageIndex):
     """MessageIndex whose entries are serialized with numpy (same bytes); bulk entries are
     kept as (n, 2) uint64 arrays (:meth:`add_array`), per-message ones as mcap's tuples."""
 
+    _parts: list[np.ndarray]   # made on first use (mcap's dataclass __init__ builds the index)
+
     def _flush_tuples(self) -> None:
         parts = self.__dict__.setdefault("_parts", [])
         if self.records:
@@ -147,13 +151,14 @@ class _McapFile(_McapWriter):
         return self._chunk.num_messages
 
     def chunk_count(self) -> int:
-        return self._Writer__statistics.chunk_count
+        return getattr(self, "_Writer__statistics").chunk_count   # mcap's private state
 
-    def index_for(self, channel_id: int) -> MessageIndex:
+    def index_for(self, channel_id: int) -> _FastIndex:
         idx = self._chunk.message_indices.get(channel_id)
         if idx is None:
             idx = _FastIndex(channel_id=channel_id, records=[])
             self._chunk.message_indices[channel_id] = idx
+        assert isinstance(idx, _FastIndex)   # every index of the chunk is made here
         return idx
 
     def add_message(self, channel_id, log_time, data, publish_time, sequence=0):
@@ -165,7 +170,7 @@ class _McapFile(_McapWriter):
         ``hi``) that all fit in the open chunk, then finalize it if it is full.
         ``by_channel``: ``[(channel id, log times, record starts relative to records)]`` in
         order of first appearance (the message index order of add_message)."""
-        cb, st = self._chunk, self._Writer__statistics
+        cb, st = self._chunk, getattr(self, "_Writer__statistics")
         if n == 0:
             return
         base = cb.count
@@ -188,8 +193,8 @@ class _McapFile(_McapWriter):
             st.message_start_time = min(st.message_start_time, lo)
         st.message_end_time = max(st.message_end_time, hi)
         st.message_count += n
-        if cb.count > self._Writer__chunk_size:
-            self._Writer__finalize_chunk()
+        if cb.count > getattr(self, "_Writer__chunk_size"):
+            getattr(self, "_Writer__finalize_chunk")()
 
 
 #: YAML of offered_qos_profiles lists by their JSON (a bag has few distinct profiles; cost:
@@ -347,8 +352,8 @@ class BagWriter:
         self._mcap: _McapFile | None = None
         self._sink: _DirectFile | None = None
         self._file: dict | None = None
-        self._start = None
-        self._end = None
+        self._start: int | None = None    # log time span of the whole bag (ns)
+        self._end: int | None = None
         self.failed: BagError | None = None
         self.fail_reason: str | None = None
         self.closed = False
@@ -387,6 +392,7 @@ class BagWriter:
 
     def _register(self, t: _Topic) -> None:
         m = self._mcap
+        assert m is not None   # topics are registered in the open file
         sid = self._schemas.get(t.type)
         if sid is None:
             sid = m.register_schema(t.type, "ros2msg", t.msgdef.encode("utf-8"))
@@ -401,8 +407,9 @@ class BagWriter:
         if not isinstance(key, str) or not isinstance(value, str):
             raise ConfigError(f"custom data {key!r}: keys and values must be strings")
         self.custom_data[key] = value
-        if getattr(self, "_mcap", None) is not None:
-            self._mcap.add_metadata("vbi_ros", dict(self.custom_data))
+        mcap = getattr(self, "_mcap", None)   # None while __init__ sets the first items
+        if mcap is not None:
+            mcap.add_metadata("vbi_ros", dict(self.custom_data))
             self._update_reserve()
 
     def set_ground_truth(self, ground_truth: dict | str) -> None:
@@ -419,8 +426,9 @@ class BagWriter:
                 self.custom_data["vbi_ros.scenario"] = json.dumps(gt["scenario"])
             if isinstance(gt.get("sim_epoch"), (int, float)):
                 self.custom_data["vbi_ros.sim_epoch"] = repr(float(gt["sim_epoch"]))
-        if self._mcap is not None:
-            self._mcap.add_metadata("vbi_ros", dict(self.custom_data))
+        mcap = self._mcap
+        if mcap is not None:
+            mcap.add_metadata("vbi_ros", dict(self.custom_data))
             self._update_reserve()
 
     # -- writing ---------------------------------------------------------------------------
@@ -432,8 +440,10 @@ class BagWriter:
         if self._needs_split(log_time, 0):
             self._split()
         t.seq += 1
+        mcap = self._mcap
+        assert mcap is not None   # open: _check_open, and a split opens the next file
         try:
-            self._mcap.add_message(t.channel, log_time, data,
+            mcap.add_message(t.channel, log_time, data,
                                    log_time if publish_time is None else int(publish_time), t.seq)
         except BagError as exc:
             self._fail(exc)
@@ -524,6 +534,7 @@ class BagWriter:
                 self._split()
             end = self._piece_end(log_sorted, ends_all, starts_all, k)
             lo_b = int(starts_all[k])
+            data: np.ndarray | bytes   # the piece's records, end to end
             if gather:
                 data = _gather.gather_bytes(src, src_off[k:end], sizes[k:end])
             else:
@@ -541,8 +552,10 @@ class BagWriter:
             for j in present[np.argsort(firsts, kind="stable")]:  # first appearance
                 sel = perm[begin[j]:begin[j] + counts[j]]
                 by_channel.append((topics[j].channel, lsel[sel], rel[sel]))
+            mcap = self._mcap
+            assert mcap is not None   # checked open above; a split opens the next file
             try:
-                self._mcap.add_records(data, by_channel, end - k, int(lsel[0]), int(lsel[-1]))
+                mcap.add_records(data, by_channel, end - k, int(lsel[0]), int(lsel[-1]))
             except BagError as exc:
                 self._fail(exc)
             for j, c, lo_i, hi_i in zip(present.tolist(), counts[present].tolist(),
@@ -553,7 +566,9 @@ class BagWriter:
     def _piece_end(self, log_sorted, ends_all, starts_all, k) -> int:
         """End (exclusive) of the run from message k that fits the open chunk and file."""
         base = int(starts_all[k])
-        pending = self._mcap.pending_bytes()
+        mcap, f = self._mcap, self._file
+        assert mcap is not None and f is not None   # a file is open while writing
+        pending = mcap.pending_bytes()
         # the chunk is finalized after the first message that takes it past chunk_size
         room = self.chunk_size - pending
         end = int(np.searchsorted(ends_all, base + room, side="right")) + 1
@@ -564,7 +579,7 @@ class BagWriter:
             lim = k + int(np.searchsorted(grow, self.max_bag_size - used, side="left")) + 1
             end = min(end, max(lim, k + 1))
         if self.max_bag_duration_ns:
-            start = self._file["start"] if self._file["start"] is not None else int(log_sorted[k])
+            start = f["start"] if f["start"] is not None else int(log_sorted[k])
             lim = int(np.searchsorted(log_sorted, start + self.max_bag_duration_ns, side="right"))
             end = min(end, max(lim, k + 1))
         return min(max(end, k + 1), len(log_sorted))
@@ -572,8 +587,10 @@ class BagWriter:
     def flush(self) -> None:
         """Finish the open chunk and hand it to the OS (it then survives a SIGKILL)."""
         self._check_open()
+        mcap = self._mcap
+        assert mcap is not None   # open: _check_open
         try:
-            self._mcap.flush()
+            mcap.flush()
         except BagError as exc:
             self._fail(exc)
 
@@ -604,12 +621,14 @@ class BagWriter:
         self._start = min((f["start"] for f in done), default=None)
         self._end = max((f["start"] + f["duration"] for f in done), default=None)
         self.fail_reason = str(exc)
+        broken = self._file["path"] if self._file is not None else "the open file"
         self.failed = BagError(
-            f"{exc}; the files before {self._file['path']} are complete, metadata.yaml lists "
+            f"{exc}; the files before {broken} are complete, metadata.yaml lists "
             f"only them (run `vbi-ros bag recover {self.path}` after freeing space to salvage "
-            f"{self._file['path']})")
+            f"{broken})")
         try:
-            self._sink.close()
+            if self._sink is not None:
+                self._sink.close()
         finally:
             self._mcap = None
             self._file = None
@@ -624,6 +643,7 @@ class BagWriter:
         t.count += n
         t.file_count += n
         f = self._file
+        assert f is not None   # messages go to the open file
         f["count"] += n
         f["start"] = lo if f["start"] is None else min(f["start"], lo)
         f["end"] = hi if f["end"] is None else max(f["end"], hi)
@@ -632,9 +652,11 @@ class BagWriter:
 
     def _projected_size(self) -> int:
         """File size if closed now: written + open chunk + its message index + summary."""
-        chunks = self._mcap.chunk_count() + 1  # each chunk: a ChunkIndex in the summary
-        return (self._sink.tell() + self._mcap.pending_bytes()
-                + 16 * self._mcap.pending_messages() + self._reserve
+        mcap, sink = self._mcap, self._sink
+        assert mcap is not None and sink is not None   # only asked while a file is open
+        chunks = mcap.chunk_count() + 1  # each chunk: a ChunkIndex in the summary
+        return (sink.tell() + mcap.pending_bytes()
+                + 16 * mcap.pending_messages() + self._reserve
                 + chunks * (90 + 26 * len(self._conns)))
 
     def _update_reserve(self) -> None:
@@ -658,6 +680,7 @@ class BagWriter:
 
     def _needs_split(self, log_time: int, extra: int) -> bool:
         f = self._file
+        assert f is not None   # asked before writing to the open file
         if f["count"] == 0:
             return False
         if self.max_bag_size and self._projected_size() + extra >= self.max_bag_size:
@@ -667,14 +690,16 @@ class BagWriter:
 
     def _open_file(self) -> None:
         name = f"{self.path.name}_{len(self._files)}.mcap"
-        self._sink = _DirectFile(self.path / name)
-        self._created_files.append(self._sink.path)
-        self._mcap = _McapFile(self._sink, chunk_size=self.chunk_size, compression=self._ctype)
+        self._sink = sink = _DirectFile(self.path / name)
+        self._created_files.append(sink.path)
+        # mcap types its output as IO; _DirectFile is file-like in all that the writer uses
+        self._mcap = mcap = _McapFile(cast(IO[bytes], sink), chunk_size=self.chunk_size,
+                                      compression=self._ctype)
         self._file = {"path": name, "start": None, "end": None, "count": 0}
         self._schemas: dict[str, int] = {}
         try:
-            self._mcap.start(profile="ros2", library=f"vbi_ros {__version__} (mcap-python)")
-            self._mcap.add_metadata("vbi_ros", dict(self.custom_data))
+            mcap.start(profile="ros2", library=f"vbi_ros {__version__} (mcap-python)")
+            mcap.add_metadata("vbi_ros", dict(self.custom_data))
             for t in self._conns:
                 t.file_count = 0
                 self._register(t)
@@ -683,19 +708,20 @@ class BagWriter:
             self._fail(exc)
 
     def _close_file(self) -> None:
-        f = self._file
+        f, mcap, sink = self._file, self._mcap, self._sink
+        assert f is not None and mcap is not None and sink is not None   # the open file
         info = {"path": f["path"], "start": f["start"] or 0,
                 "duration": (f["end"] - f["start"]) if f["count"] else 0, "count": f["count"]}
         try:
-            self._mcap.add_metadata("vbi_ros", dict(self.custom_data))
+            mcap.add_metadata("vbi_ros", dict(self.custom_data))
             meta = self._metadata(extra=[info])
             text = metadata_yaml(meta)
             self._last_meta = (meta, text)   # metadata.yaml nests the same document
-            self._mcap.add_metadata("rosbag2", {"serialized_metadata": text})
-            self._mcap.finish()
+            mcap.add_metadata("rosbag2", {"serialized_metadata": text})
+            mcap.finish()
         except BagError as exc:
             self._fail(exc)
-        self._sink.close()
+        sink.close()
         self._files.append(info)
         self._mcap = None
         self._file = None
@@ -704,12 +730,13 @@ class BagWriter:
         self._close_file()
         self._open_file()
 
-    def _metadata(self, extra: list[dict] = ()) -> dict:
+    def _metadata(self, extra: Sequence[dict] = ()) -> dict:
         files = list(self._files) + list(extra)
         return {
             "version": 9,
             "storage_identifier": "mcap",
-            "duration": {"nanoseconds": (self._end - self._start) if self._start is not None else 0},
+            "duration": {"nanoseconds": (self._end - self._start)
+                         if self._start is not None and self._end is not None else 0},
             "starting_time": {"nanoseconds_since_epoch": self._start or 0},
             "message_count": sum(t.count for t in self._conns),
             "topics_with_message_count": [
@@ -764,8 +791,9 @@ class BagWriter:
         """Stop without finishing: close the open file, write no metadata.yaml (so the
         directory does not pass for a complete bag; ``vbi-ros bag recover`` can still
         salvage it)."""
-        if getattr(self, "_sink", None) is not None:
-            self._sink.close()
+        sink = getattr(self, "_sink", None)   # None if __init__ failed before opening
+        if sink is not None:
+            sink.close()
         self.closed = True
         self._release_lock()
 
