@@ -12,10 +12,14 @@ import json
 import math
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from vbi_ros.errors import BagError, ConfigError
+
+if TYPE_CHECKING:
+    from vbi_ros.bags.reader import Series
 
 BRIDGE_TYPES = ("accelerometer", "strain_gauge", "displacement")
 #: sensor type -> (unit, label of the first channel)
@@ -147,6 +151,12 @@ def _rpy(q: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     return roll, pitch, yaw
 
 
+def _main(ser: Series) -> np.ndarray:
+    """The main value (N,) of a series whose topic has one (the contract's ``primary``)."""
+    assert ser.value is not None, ser.topic
+    return ser.value
+
+
 def _from_bag(p: Path) -> Run:
     from vbi_ros.bags.reader import load
 
@@ -157,10 +167,11 @@ def _from_bag(p: Path) -> Run:
                           "plot needs a bag written by vbi_ros")
     run = Run(gt.get("scenario_name") or p.name, p, gt)
     scn = data.scenario if isinstance(data.scenario, dict) else {}
-    scn_sensors = {s.get("id"): s for s in (scn.get("sensors") or [])
+    scn_sensors: dict[Any, dict] = {s.get("id"): s for s in (scn.get("sensors") or [])
                    if isinstance(s, dict)} if isinstance(scn.get("sensors"), list) else {}
     for s in _gt_sensors(gt, p):
         sid, kind, veh = s["id"], s["type"], s.get("vehicle")
+        vkey = veh if isinstance(veh, str) else ""   # no topic of a vehicle sensor has ""
         chans = tuple(s.get("channels") or ())
         if kind in BRIDGE_TYPES:
             key = {"accelerometer": "bridge_accel", "strain_gauge": "bridge_strain",
@@ -168,9 +179,9 @@ def _from_bag(p: Path) -> Run:
             ser = data.sensors(key).get(sid)
             if ser is None:
                 continue
-            vals = ser.value[:, None]
+            vals = _main(ser)[:, None]
         elif kind == "body_accelerometer":
-            ser = data.sensors("vehicle_imu").get(veh)
+            ser = data.sensors("vehicle_imu").get(vkey)
             if ser is None:
                 continue
             vals = np.column_stack([ser["linear_acceleration.z"], ser["angular_velocity.x"],
@@ -181,16 +192,17 @@ def _from_bag(p: Path) -> Run:
             ser = data.sensors("axle_imu").get(f"{veh}/{axle + 1}")
             if ser is None:
                 continue
-            vals = ser.value[:, None]
+            vals = _main(ser)[:, None]
         elif kind == "contact_force":
             fam = data.sensors("contact")
-            parts = [fam.get(f"{veh}/{w}") for w in chans]
-            if any(x is None for x in parts) or not parts:
+            got = [fam.get(f"{veh}/{w}") for w in chans]
+            parts = [x for x in got if x is not None]
+            if len(parts) < len(got) or not parts:
                 continue
             ser = parts[0]
-            vals = np.column_stack([x.value for x in parts])
+            vals = np.column_stack([_main(x) for x in parts])
         elif kind == "odometry":
-            ser = data.sensors("vehicle_odom").get(veh)
+            ser = data.sensors("vehicle_odom").get(vkey)
             if ser is None:
                 continue
             roll, pitch, yaw = _rpy(ser["pose.pose.orientation"])

@@ -29,10 +29,12 @@ import json
 import math
 import threading
 from collections import OrderedDict
+from collections.abc import Callable
 from contextlib import contextmanager
 from dataclasses import dataclass, field
 from pathlib import Path
 from types import SimpleNamespace
+from typing import Any
 
 import numpy as np
 
@@ -352,9 +354,9 @@ class Simulation:
         if scn.solver.static_correction:
             points: list = []
             for s in scn.sensors:
-                kind = STATIC_KINDS.get(s.type)
-                if kind is not None and 0.0 <= s.x <= L:
-                    pt = [float(s.x), kind]
+                kind, x = STATIC_KINDS.get(s.type), getattr(s, "x", None)
+                if kind is not None and x is not None and 0.0 <= x <= L:   # a bridge sensor
+                    pt = [float(x), kind]
                     if pt not in points:
                         points.append(pt)
                     self._static_col[s.id] = points.index(pt)
@@ -363,16 +365,17 @@ class Simulation:
         veh = {v.id: (i, r.model) for i, (v, r) in enumerate(zip(scn.vehicles, self.runs))}
         self.sensors: list[SensorInfo] = []
         self._chains: dict[str, list[SignalChain]] = {}
-        self._eval: dict[str, object] = {}
+        self._eval: dict[str, Callable[[_Rows], np.ndarray]] = {}
         rate = 1.0 / self.dt
         for s in scn.sensors:
             seed = sensor_seed(self.seed, s.id)
-            noise = {} if s.noise is None else (
+            noise: dict[str, Any] = {} if s.noise is None else (
                 {"noise_density": s.noise.density} if s.noise.density is not None
                 else {"noise_rms": s.noise.rms or 0.0})
-            adc = {} if s.adc is None else {"adc_range": (s.adc.min, s.adc.max),
+            adc: dict[str, Any] = {} if s.adc is None else {"adc_range": (s.adc.min, s.adc.max),
                                             "adc_bits": s.adc.bits}
             wheel_names: tuple[str, ...] = ()
+            channels: tuple[str, ...]
             vehicle = getattr(s, "vehicle", None)
             if s.type in ("accelerometer", "strain_gauge", "displacement"):
                 if not 0.0 <= s.x <= L:
@@ -382,6 +385,7 @@ class Simulation:
                                       seed=seed, **noise, **adc)]
                 self._eval[s.id] = self._bridge_eval(s)
             else:
+                assert vehicle is not None   # every other kind is mounted on a vehicle
                 iv, model = veh[vehicle]
                 if s.type == "body_accelerometer":
                     dims, channels = 3, ("a_z", "roll_rate", "pitch_rate")
@@ -399,12 +403,10 @@ class Simulation:
                     dims, channels = len(wheel_names), wheel_names
                     chains = [SignalChain(rate, s.rate, dims, bias=s.bias, antialias=s.anti_alias,
                                           seed=seed, **noise, **adc)]
-                    self._eval[s.id] = lambda rows, iv=iv: rows.vehicles[iv].contact_force
+                    self._eval[s.id] = self._contact_eval(iv)
                 elif s.type == "odometry":
                     dims, channels = len(ODOM_CHANNELS), ODOM_CHANNELS
-                    rms = 0.0 if s.noise is None else float(
-                        s.noise.rms if s.noise.rms is not None
-                        else s.noise.density * math.sqrt(s.rate / 2))
+                    rms = 0.0 if s.noise is None else float(s.noise.rms_at(s.rate))
                     chains = [SignalChain(rate, s.rate, dims, noise_rms=[rms] * 3 + [0.0] * 7,
                                           bias=[s.bias] * 3 + [0.0] * 7, antialias=False,
                                           seed=seed)]
@@ -461,6 +463,9 @@ class Simulation:
         return lambda rows: np.column_stack([_dot_rows(rows.vehicles[iv].ydd, a),
                                              _dot_rows(rows.vehicles[iv].yd, rates[:, 0]),
                                              _dot_rows(rows.vehicles[iv].yd, rates[:, 1])])
+
+    def _contact_eval(self, iv: int) -> Callable[[_Rows], np.ndarray]:
+        return lambda rows: rows.vehicles[iv].contact_force
 
     def _axle_eval(self, iv, model, axle):
         names = {0: ("front_axle_bounce", "axle_bounce"), 1: ("rear_axle_bounce",)}[axle]
