@@ -111,3 +111,19 @@ def test_a_bad_parameter_set_is_refused_and_a_failing_one_is_an_internal_error(
     assert rc == 1, out
     assert "sim_node: internal error: ValueError: injected: the pacer broke" in out, out
     assert "Traceback" not in out, out
+
+
+@pytest.mark.parametrize("exc,status,line", [
+    (__import__("vbi_ros.errors", fromlist=["x"]).ConfigError("parameter 'x' must be > 0"), 2,
+     "prog: error: parameter 'x' must be > 0"),
+    (OSError(28, "No space left on device", "/bags/run"), 2,
+     "prog: error: /bags/run: No space left on device"),
+    (ValueError("need at least one array to concatenate"), 1,
+     "prog: internal error: ValueError: need at least one array to concatenate (set "
+     "VBI_ROS_DEBUG=1 for the traceback)"),
+], ids=["user", "disk", "bug"])
+def test_report_failure_tells_the_kinds_apart(capsys, monkeypatch, exc, status, line):
+    from vbi_ros.ros.process import report_failure
+    monkeypatch.delenv("VBI_ROS_DEBUG", raising=False)
+    assert report_failure("prog", exc) == status
+    assert capsys.readouterr().err == line + "\n"
