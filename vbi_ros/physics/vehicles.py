@@ -177,6 +177,60 @@ class VehicleModel:
         return F
 
 
+@dataclass(frozen=True)
+class SprungMassParams:
+    """:class:`SprungMass` parameters and their defaults (Yang & Yau's 1997 benchmark): the one
+    home of those defaults (the constructor and the scenario's ``sdof`` vehicle read them)."""
+
+    m_body: float = 5750.0          # kg
+    k_s: float = 1.595e6            # N/m
+    c_s: float = 0.0                # N s/m
+    m_unsprung: float = 0.0         # kg
+    k_tyre: float | None = None     # N/m (None: no tyre spring)
+    c_tyre: float = 0.0             # N s/m
+
+
+@dataclass(frozen=True)
+class Truck7DOFParams:
+    """:class:`Truck7DOF` parameters and their defaults (the seed's Table 3 plus the choices in
+    the class docstring): the one home of those defaults (the constructor and the scenario's
+    ``truck7dof`` vehicle read them). None: derived (axle roll inertias, ``s_rear``)."""
+
+    m_body: float = 24808.0              # kg
+    I_pitch: float = 172160.0            # kg m^2
+    I_roll: float = 31496.0              # kg m^2
+    m_axle_front: float = 724.0          # kg
+    m_axle_rear: float = 800.0           # kg
+    I_roll_axle_front: float | None = None   # kg m^2 (None: axle_roll_inertia)
+    I_roll_axle_rear: float | None = None    # kg m^2 (None: axle_roll_inertia)
+    k_susp_front: float = 242604.0       # N/m per spring
+    c_susp_front: float = 2190.0         # N s/m per damper
+    k_susp_rear: float = 1903172.0       # N/m per spring
+    c_susp_rear: float = 7982.0          # N s/m per damper
+    k_tyre_front: float = 1972900.0      # N/m (per axle or per tyre: tyre_stiffness_per)
+    k_tyre_rear: float = 4735000.0       # N/m
+    c_tyre_front: float = 0.0            # N s/m per tyre
+    c_tyre_rear: float = 0.0             # N s/m per tyre
+    tyre_stiffness_per: str = "axle"     # "axle" | "wheel"
+    l_front: float = 3.73                # m, front axle ahead of the body centre
+    l_rear: float = 1.12                 # m, rear axle behind it
+    s_front: float = 2.40                # m, front track
+    s_rear: float | None = None          # m (None: s_front)
+
+
+SPRUNG_MASS_DEFAULTS = SprungMassParams()
+TRUCK7DOF_DEFAULTS = Truck7DOFParams()
+
+#: axle roll inertia / (m_axle s^2) when not given: 60 % of the axle mass at the wheel
+#: stations (+-s/2) and 40 % as a uniform bar of length s (the track)
+AXLE_ROLL_FACTOR = 0.6 / 4 + 0.4 / 12
+
+
+def axle_roll_inertia(m_axle: float, track: float) -> float:
+    """Default roll inertia (kg m^2) of an axle of mass ``m_axle`` (kg) and ``track`` (m)."""
+    return m_axle * track**2 * AXLE_ROLL_FACTOR
+
+
 def _pos(name: str, value: float, allow_zero: bool = False) -> float:
     value = float(value)
     ok = value >= 0 if allow_zero else value > 0
@@ -234,8 +288,11 @@ class SprungMass(VehicleModel):
     m_v = 5750 kg, k_v = 1595 kN/m, undamped (2.65 Hz).
     """
 
-    def __init__(self, m_body: float = 5750.0, k_s: float = 1.595e6, c_s: float = 0.0,
-                 m_unsprung: float = 0.0, k_tyre: float | None = None, c_tyre: float = 0.0):
+    def __init__(self, m_body: float = SPRUNG_MASS_DEFAULTS.m_body,
+                 k_s: float = SPRUNG_MASS_DEFAULTS.k_s, c_s: float = SPRUNG_MASS_DEFAULTS.c_s,
+                 m_unsprung: float = SPRUNG_MASS_DEFAULTS.m_unsprung,
+                 k_tyre: float | None = SPRUNG_MASS_DEFAULTS.k_tyre,
+                 c_tyre: float = SPRUNG_MASS_DEFAULTS.c_tyre):
         self.m_body = _pos("SprungMass m_body (kg)", m_body)
         self.k_s = _pos("SprungMass k_s (N/m)", k_s)
         self.c_s = _pos("SprungMass c_s (N s/m)", c_s, allow_zero=True)
@@ -274,6 +331,9 @@ class SprungMass(VehicleModel):
         return float(np.sqrt(w2.min()) / (2 * np.pi))
 
 
+_T = TRUCK7DOF_DEFAULTS
+
+
 class Truck7DOF(VehicleModel):
     """Two-axle truck, 7 DOF: body bounce/pitch/roll, each axle bounce/roll (Lagrange, docs/vehicles.md).
 
@@ -289,16 +349,27 @@ class Truck7DOF(VehicleModel):
     usual range of truck tyres; ``"wheel"`` reads it per tyre station instead.
     """
 
-    def __init__(self, m_body: float = 24808.0, I_pitch: float = 172160.0, I_roll: float = 31496.0,
-                 m_axle_front: float = 724.0, m_axle_rear: float = 800.0,
-                 I_roll_axle_front: float | None = None, I_roll_axle_rear: float | None = None,
-                 k_susp_front: float = 242604.0, c_susp_front: float = 2190.0,
-                 k_susp_rear: float = 1903172.0, c_susp_rear: float = 7982.0,
-                 k_tyre_front: float = 1972900.0, k_tyre_rear: float = 4735000.0,
-                 c_tyre_front: float = 0.0, c_tyre_rear: float = 0.0,
-                 tyre_stiffness_per: str = "axle",
-                 l_front: float = 3.73, l_rear: float = 1.12,
-                 s_front: float = 2.40, s_rear: float | None = None):
+    def __init__(self,
+                 m_body: float = _T.m_body,
+                 I_pitch: float = _T.I_pitch,
+                 I_roll: float = _T.I_roll,
+                 m_axle_front: float = _T.m_axle_front,
+                 m_axle_rear: float = _T.m_axle_rear,
+                 I_roll_axle_front: float | None = _T.I_roll_axle_front,
+                 I_roll_axle_rear: float | None = _T.I_roll_axle_rear,
+                 k_susp_front: float = _T.k_susp_front,
+                 c_susp_front: float = _T.c_susp_front,
+                 k_susp_rear: float = _T.k_susp_rear,
+                 c_susp_rear: float = _T.c_susp_rear,
+                 k_tyre_front: float = _T.k_tyre_front,
+                 k_tyre_rear: float = _T.k_tyre_rear,
+                 c_tyre_front: float = _T.c_tyre_front,
+                 c_tyre_rear: float = _T.c_tyre_rear,
+                 tyre_stiffness_per: str = _T.tyre_stiffness_per,
+                 l_front: float = _T.l_front,
+                 l_rear: float = _T.l_rear,
+                 s_front: float = _T.s_front,
+                 s_rear: float | None = _T.s_rear):
         p = {}
         for nm, v in [("m_body", m_body), ("I_pitch", I_pitch), ("I_roll", I_roll),
                       ("m_axle_front", m_axle_front), ("m_axle_rear", m_axle_rear),
@@ -318,7 +389,7 @@ class Truck7DOF(VehicleModel):
             if v is None:
                 m_a = p["m_axle_front" if i == 0 else "m_axle_rear"]
                 s = p["s_front" if i == 0 else "s_rear"]
-                v = m_a * s**2 * (0.6 / 4 + 0.4 / 12)
+                v = axle_roll_inertia(m_a, s)
             p[nm] = _pos(f"Truck7DOF {nm}", v)
         self.params = p
 

@@ -54,19 +54,9 @@ def build_vehicle_model(v) -> pv.VehicleModel:
     if isinstance(v, sc.MovingMass):
         return pv.MovingMass(v.mass)
     if isinstance(v, sc.SDOFVehicle):
-        return pv.SprungMass(m_body=v.mass, k_s=v.k, c_s=v.c, m_unsprung=v.axle_mass,
-                             k_tyre=v.k_tyre, c_tyre=v.c_tyre)
+        return pv.SprungMass(**v.physics_kwargs())
     if isinstance(v, sc.Truck7DOF):
-        return pv.Truck7DOF(
-            m_body=v.body_mass, I_pitch=v.pitch_inertia, I_roll=v.roll_inertia,
-            m_axle_front=v.front_axle_mass, m_axle_rear=v.rear_axle_mass,
-            I_roll_axle_front=v.front_axle_roll_inertia, I_roll_axle_rear=v.rear_axle_roll_inertia,
-            k_susp_front=v.k_susp_front, c_susp_front=v.c_susp_front,
-            k_susp_rear=v.k_susp_rear, c_susp_rear=v.c_susp_rear,
-            k_tyre_front=v.k_tyre_front, k_tyre_rear=v.k_tyre_rear,
-            c_tyre_front=v.c_tyre_front, c_tyre_rear=v.c_tyre_rear,
-            tyre_stiffness_per=v.tyre_stiffness_per, l_front=v.l_front, l_rear=v.l_rear,
-            s_front=v.track_front, s_rear=v.track_rear)
+        return pv.Truck7DOF(**v.physics_kwargs())
     raise TypeError(f"unknown vehicle {type(v).__name__}")
 
 

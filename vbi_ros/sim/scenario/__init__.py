@@ -41,6 +41,7 @@ Bad input raises :class:`ScenarioError` (a :class:`~vbi_ros.errors.ConfigError`)
 """
 from __future__ import annotations
 
+from vbi_ros.physics.vehicles import AXLE_ROLL_FACTOR
 from vbi_ros.sim.scenario.bridge import (
     Bridge,
     Crack,
@@ -92,10 +93,8 @@ from vbi_ros.sim.scenario.numerics import (
 )
 from vbi_ros.sim.scenario.overrides import apply_overrides, parse_override
 from vbi_ros.sim.scenario.road import (
-    ISO8608_MEAN,
-    N0,
+    CLASS_NAMES,
     PAPER_NAME_TO_ISO,
-    PAPER_TABLE1,
     Road,
     RoughRoad,
     SmoothRoad,
@@ -122,7 +121,6 @@ from vbi_ros.sim.scenario.sensors import (
     StrainGauge,
 )
 from vbi_ros.sim.scenario.vehicles import (
-    AXLE_ROLL_FACTOR,
     MovingForce,
     MovingMass,
     SDOFVehicle,
@@ -133,8 +131,8 @@ from vbi_ros.sim.scenario.yaml_io import _parse_yaml, _UniqueKeyLoader
 
 __all__ = [
     "ADC", "AXLE_ROLL_FACTOR", "BRIDGE_SENSORS", "CRACK_DEPTH_MIN_RATIO", "CRACK_DEPTH_WARN_RATIO",
-    "CRACK_FLEX_MIN_RATIO", "DEFAULT_PRESET", "ISO8608_MEAN", "MAX_DECIMATION", "MAX_DEPTH_RATIO",
-    "MAX_HEIGHT_VARIATION", "MAX_SOLVER_RATE", "N0", "PAPER_NAME_TO_ISO", "PAPER_TABLE1",
+    "CRACK_FLEX_MIN_RATIO", "DEFAULT_PRESET", "CLASS_NAMES", "MAX_DECIMATION", "MAX_DEPTH_RATIO",
+    "MAX_HEIGHT_VARIATION", "MAX_SOLVER_RATE", "PAPER_NAME_TO_ISO",
     "PERIOD_ERROR_WARN", "POSITION_TOL", "SCHEMA_ID",
     "Accelerometer", "AfterLastVehicle", "AxleAccelerometer", "BodyAccelerometer", "Bridge",
     "ContactForce", "Crack", "Damping", "DirectPiece", "DisplacementSensor", "FEMesh", "Float",

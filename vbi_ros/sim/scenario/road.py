@@ -1,21 +1,17 @@
 """The road surface: smooth, or random roughness by class or PSD value."""
 from __future__ import annotations
 
-import math
 from typing import Annotated, Literal, Union
 
 from pydantic import Field, model_validator
 
+from vbi_ros.physics import roughness as pr
+from vbi_ros.physics.roughness import PAPER_NAME_TO_ISO
 from vbi_ros.sim.scenario.fields import Float, NonNegInt, PosFloat, _Model
 
-#: ISO 8608 (n0 = 0.1 cycle/m, waviness 2): geometric-mean Gd(n0), m^3/cycle; bounds are /2, x2
-ISO8608_MEAN = {c: 16e-6 * 4.0**i for i, c in enumerate("ABCDEFGH")}
-#: the paper's Table 1 (n0 = 1/(2 pi) cycle/m): (lower, upper) phi(n0), m^3/cycle
-PAPER_TABLE1 = {"very_good": (2e-6, 8e-6), "good": (8e-6, 32e-6), "average": (32e-6, 128e-6),
-                "poor": (128e-6, 512e-6), "very_poor": (512e-6, 2048e-6)}
-#: under iso8608 the paper's names are the ISO classes they equal (Table 1 = Gd(Omega0))
-PAPER_NAME_TO_ISO = {"very_good": "B", "good": "C", "average": "D", "poor": "E", "very_poor": "F"}
-N0 = {"iso8608": 0.1, "paper": 1.0 / (2.0 * math.pi)}
+#: the class names of each convention, from the physics tables (their one home)
+CLASS_NAMES = {"iso8608": list(pr.ISO8608_CLASSES) + list(PAPER_NAME_TO_ISO),
+               "paper": list(pr.PAPER_TABLE1_CLASSES)}
 
 
 class SmoothRoad(_Model):
@@ -38,8 +34,8 @@ class RoughRoad(_Model):
         "iso8608: n0 = 0.1 cycle/m, classes A-H | paper: n0 = 1/(2 pi) cycle/m, Table 1 names."))
     class_value: Literal["geometric_mean", "lower", "upper"] = Field(
         default="geometric_mean", description="Which phi(n0) of the class range (with class).")
-    n1: Float = Field(default=0.01, gt=0, description="Lower cut-off spatial frequency, cycle/m.")
-    n2: Float = Field(default=3.0, gt=0, description="Upper cut-off spatial frequency, cycle/m.")
+    n1: Float = Field(default=pr.DEFAULT_N1, gt=0, description="Lower cut-off spatial frequency, cycle/m.")
+    n2: Float = Field(default=pr.DEFAULT_N2, gt=0, description="Upper cut-off spatial frequency, cycle/m.")
     seed: NonNegInt | None = Field(default=None, description=(
         "Roughness seed; null = the scenario seed (sensor noise uses streams spawned from it "
         "per sensor id, independent of the road's)."))
@@ -53,16 +49,16 @@ class RoughRoad(_Model):
         if self.n2 <= self.n1:
             raise ValueError(f"n2 ({self.n2:g} cycle/m) must be > n1 ({self.n1:g} cycle/m)")
         if self.class_ is not None:
-            allowed = list(ISO8608_MEAN) + list(PAPER_NAME_TO_ISO) \
-                if self.convention == "iso8608" else list(PAPER_TABLE1)
+            allowed = CLASS_NAMES[self.convention]
             if self.class_ not in allowed:
                 raise ValueError(f"class {self.class_!r} is not a class of convention {self.convention} "
                                  f"(allowed: {', '.join(allowed)})")
-            if self.convention == "iso8608":
-                if self.iso_letter == "A" and self.class_value == "lower":
-                    raise ValueError("ISO 8608 class A has no lower bound (use geometric_mean or upper)")
-                if self.iso_letter == "H" and self.class_value == "upper":
-                    raise ValueError("ISO 8608 class H has no upper bound (use geometric_mean or lower)")
+            letter = self.iso_letter
+            if letter is not None and pr.ISO8608_CLASSES[letter][
+                    pr.LEVELS.index(self.class_value)] is None:
+                other = "upper" if self.class_value == "lower" else "lower"
+                raise ValueError(f"ISO 8608 class {letter} has no {self.class_value} bound (use "
+                                 f"geometric_mean or {other})")
         elif self.class_value != "geometric_mean":
             raise ValueError("class_value applies only with class, not with phi_n0")
         return self
@@ -75,17 +71,12 @@ class RoughRoad(_Model):
         return PAPER_NAME_TO_ISO.get(self.class_, self.class_)
 
     def phi_and_n0(self) -> tuple[float, float]:
-        """(phi(n0) in m^3/cycle, n0 in cycle/m) in this road's convention."""
-        n0 = N0[self.convention]
+        """(phi(n0) in m^3/cycle, n0 in cycle/m) in this road's convention
+        (:func:`vbi_ros.physics.roughness.class_gd` for a class)."""
+        n0 = pr.CONVENTIONS[self.convention]
         if self.phi_n0 is not None:
             return self.phi_n0, n0
-        if self.convention == "iso8608":
-            mean = ISO8608_MEAN[self.iso_letter]
-            lo, hi = mean / 2.0, mean * 2.0
-        else:
-            lo, hi = PAPER_TABLE1[self.class_]
-            mean = math.sqrt(lo * hi)
-        return {"geometric_mean": mean, "lower": lo, "upper": hi}[self.class_value], n0
+        return pr.class_gd(self.class_, self.convention, self.class_value), n0
 
 
 Road = Annotated[Union[SmoothRoad, RoughRoad], Field(discriminator="type")]

@@ -6,7 +6,13 @@ from typing import Annotated, Literal, Union
 
 from pydantic import Field, model_validator
 
+from vbi_ros.physics import vehicles as pv
+from vbi_ros.physics.vehicles import axle_roll_inertia
 from vbi_ros.sim.scenario.fields import Float, Id, PosFloat, _Model
+
+#: the physics defaults the sdof and truck7dof fields take (their one home)
+_S = pv.SPRUNG_MASS_DEFAULTS
+_T = pv.TRUCK7DOF_DEFAULTS
 
 
 class _VehicleBase(_Model):
@@ -28,6 +34,12 @@ class _VehicleBase(_Model):
 
     n_axles: typing.ClassVar[int] = 0
     has_body: typing.ClassVar[bool] = False
+    #: field -> keyword of the physics model's constructor (sdof, truck7dof)
+    PHYSICS_NAMES: typing.ClassVar[dict[str, str]] = {}
+
+    def physics_kwargs(self) -> dict:
+        """The physics model's keyword arguments from this vehicle's fields."""
+        return {ph: getattr(self, f) for f, ph in self.PHYSICS_NAMES.items()}
 
     def start_x(self, bridge_length: float) -> float:
         """Reference-point x (m) at entry_time."""
@@ -66,15 +78,20 @@ class SDOFVehicle(_VehicleBase):
     Defaults: Yang & Yau's (1997) sprung-mass benchmark (5750 kg, 1595 kN/m, undamped)."""
 
     type: Literal["sdof"] = Field(description="Vehicle kind.")
-    mass: Float = Field(default=5750.0, gt=0, description="Body (sprung) mass, kg.")
-    k: Float = Field(default=1.595e6, gt=0, description="Suspension stiffness, N/m.")
-    c: Float = Field(default=0.0, ge=0, description="Suspension damping, N s/m.")
-    axle_mass: Float = Field(default=0.0, ge=0, description=(
+    mass: Float = Field(default=_S.m_body, gt=0, description="Body (sprung) mass, kg.")
+    k: Float = Field(default=_S.k_s, gt=0, description="Suspension stiffness, N/m.")
+    c: Float = Field(default=_S.c_s, ge=0, description="Suspension damping, N s/m.")
+    axle_mass: Float = Field(default=_S.m_unsprung, ge=0, description=(
         "Unsprung mass, kg (0 = none); rides the surface rigidly unless k_tyre is given."))
-    k_tyre: PosFloat | None = Field(default=None, description=(
+    k_tyre: PosFloat | None = Field(default=_S.k_tyre, description=(
         "Tyre stiffness, N/m (needs axle_mass > 0: then a 2-DOF quarter car); null = none."))
-    c_tyre: Float = Field(default=0.0, ge=0, description="Tyre damping, N s/m (needs k_tyre).")
+    c_tyre: Float = Field(default=_S.c_tyre, ge=0, description="Tyre damping, N s/m (needs k_tyre).")
     has_body: typing.ClassVar[bool] = True
+
+    #: field -> keyword of :class:`vbi_ros.physics.vehicles.SprungMass` (and SprungMassParams)
+    PHYSICS_NAMES: typing.ClassVar[dict[str, str]] = {
+        "mass": "m_body", "k": "k_s", "c": "c_s", "axle_mass": "m_unsprung",
+        "k_tyre": "k_tyre", "c_tyre": "c_tyre"}
 
     @model_validator(mode="after")
     def _tyre(self) -> "SDOFVehicle":
@@ -85,64 +102,72 @@ class SDOFVehicle(_VehicleBase):
         return self
 
 
-#: axle roll inertia / (m_axle s^2) when not given: 60 % of the mass at the wheel stations
-#: (+-s/2) and 40 % as a uniform bar of length s (as vbi_ros.physics.vehicles.Truck7DOF)
-AXLE_ROLL_FACTOR = 0.6 / 4.0 + 0.4 / 12.0
-
-
 class Truck7DOF(_VehicleBase):
     """Two-axle truck, 7 DOFs (body bounce/pitch/roll, axle bounce/roll x 2), per the paper's
     Table 3. Spring and tyre values are per wheel (one each side of each axle)."""
 
     type: Literal["truck7dof"] = Field(description="Vehicle kind.")
-    body_mass: Float = Field(default=24808.0, gt=0, description="Body mass m_t, kg.")
-    pitch_inertia: Float = Field(default=172160.0, gt=0, description="Body pitch inertia, kg m^2.")
-    roll_inertia: Float = Field(default=31496.0, gt=0, description="Body roll inertia, kg m^2.")
-    front_axle_mass: Float = Field(default=724.0, gt=0, description="Front axle mass m_a1, kg.")
-    rear_axle_mass: Float = Field(default=800.0, gt=0, description="Rear axle mass m_a2, kg.")
-    front_axle_roll_inertia: PosFloat | None = Field(default=None, description=(
+    body_mass: Float = Field(default=_T.m_body, gt=0, description="Body mass m_t, kg.")
+    pitch_inertia: Float = Field(default=_T.I_pitch, gt=0, description="Body pitch inertia, kg m^2.")
+    roll_inertia: Float = Field(default=_T.I_roll, gt=0, description="Body roll inertia, kg m^2.")
+    front_axle_mass: Float = Field(default=_T.m_axle_front, gt=0, description="Front axle mass m_a1, kg.")
+    rear_axle_mass: Float = Field(default=_T.m_axle_rear, gt=0, description="Rear axle mass m_a2, kg.")
+    front_axle_roll_inertia: PosFloat | None = Field(default=_T.I_roll_axle_front, description=(
         "Front axle roll inertia, kg m^2 (not in Table 3); null = m_a*s^2*(0.6/4 + 0.4/12): "
         "60 % of the axle mass at the wheels, 40 % a uniform bar."))
-    rear_axle_roll_inertia: PosFloat | None = Field(default=None, description=(
+    rear_axle_roll_inertia: PosFloat | None = Field(default=_T.I_roll_axle_rear, description=(
         "Rear axle roll inertia, kg m^2; null = rear_axle_mass*track_rear^2*(0.6/4 + 0.4/12)."))
-    k_susp_front: Float = Field(default=242604.0, gt=0,
+    k_susp_front: Float = Field(default=_T.k_susp_front, gt=0,
                                 description="Front suspension stiffness per spring, N/m.")
-    c_susp_front: Float = Field(default=2190.0, ge=0,
+    c_susp_front: Float = Field(default=_T.c_susp_front, ge=0,
                                 description="Front suspension damping per damper, N s/m.")
-    k_susp_rear: Float = Field(default=1903172.0, gt=0,
+    k_susp_rear: Float = Field(default=_T.k_susp_rear, gt=0,
                                description="Rear suspension stiffness per spring, N/m.")
-    c_susp_rear: Float = Field(default=7982.0, ge=0,
+    c_susp_rear: Float = Field(default=_T.c_susp_rear, ge=0,
                                description="Rear suspension damping per damper, N s/m.")
-    k_tyre_front: Float = Field(default=1972900.0, gt=0, description=(
+    k_tyre_front: Float = Field(default=_T.k_tyre_front, gt=0, description=(
         "Front tyre stiffness, N/m, per axle or per tyre (see tyre_stiffness_per)."))
-    c_tyre_front: Float = Field(default=0.0, ge=0,
+    c_tyre_front: Float = Field(default=_T.c_tyre_front, ge=0,
                                 description="Front tyre damping per tyre, N s/m (not in Table 3).")
-    k_tyre_rear: Float = Field(default=4735000.0, gt=0, description=(
+    k_tyre_rear: Float = Field(default=_T.k_tyre_rear, gt=0, description=(
         "Rear tyre stiffness, N/m, per axle or per tyre (see tyre_stiffness_per)."))
-    c_tyre_rear: Float = Field(default=0.0, ge=0,
+    c_tyre_rear: Float = Field(default=_T.c_tyre_rear, ge=0,
                                description="Rear tyre damping per tyre, N s/m (not in Table 3).")
-    tyre_stiffness_per: Literal["axle", "wheel"] = Field(default="axle", description=(
+    tyre_stiffness_per: Literal["axle", "wheel"] = Field(default=_T.tyre_stiffness_per, description=(
         "How Table 3's tyre stiffness is read: axle (each of the axle's two tyres gets half) | "
         "wheel (each tyre gets the full value)."))
-    l_front: Float = Field(default=3.73, gt=0,
+    l_front: Float = Field(default=_T.l_front, gt=0,
                            description="Front axle ahead of the body centre, m.")
-    l_rear: Float = Field(default=1.12, gt=0,
+    l_rear: Float = Field(default=_T.l_rear, gt=0,
                           description="Rear axle behind the body centre, m.")
-    track_front: Float = Field(default=2.40, gt=0,
+    track_front: Float = Field(default=_T.s_front, gt=0,
                                description="Front axle track s1 (left to right wheel), m.")
-    track_rear: PosFloat | None = Field(default=None, description=(
+    track_rear: PosFloat | None = Field(default=_T.s_rear, description=(
         "Rear axle track s2, m; null = track_front (s2 is not in Table 3)."))
     n_axles: typing.ClassVar[int] = 2
     has_body: typing.ClassVar[bool] = True
+
+    #: field -> keyword of :class:`vbi_ros.physics.vehicles.Truck7DOF` (and Truck7DOFParams)
+    PHYSICS_NAMES: typing.ClassVar[dict[str, str]] = {
+        "body_mass": "m_body", "pitch_inertia": "I_pitch", "roll_inertia": "I_roll",
+        "front_axle_mass": "m_axle_front", "rear_axle_mass": "m_axle_rear",
+        "front_axle_roll_inertia": "I_roll_axle_front",
+        "rear_axle_roll_inertia": "I_roll_axle_rear",
+        "k_susp_front": "k_susp_front", "c_susp_front": "c_susp_front",
+        "k_susp_rear": "k_susp_rear", "c_susp_rear": "c_susp_rear",
+        "k_tyre_front": "k_tyre_front", "c_tyre_front": "c_tyre_front",
+        "k_tyre_rear": "k_tyre_rear", "c_tyre_rear": "c_tyre_rear",
+        "tyre_stiffness_per": "tyre_stiffness_per", "l_front": "l_front", "l_rear": "l_rear",
+        "track_front": "s_front", "track_rear": "s_rear"}
 
     @model_validator(mode="after")
     def _fill(self) -> "Truck7DOF":
         if self.track_rear is None:
             self.track_rear = self.track_front
         if self.front_axle_roll_inertia is None:
-            self.front_axle_roll_inertia = self.front_axle_mass * self.track_front**2 * AXLE_ROLL_FACTOR
+            self.front_axle_roll_inertia = axle_roll_inertia(self.front_axle_mass, self.track_front)
         if self.rear_axle_roll_inertia is None:
-            self.rear_axle_roll_inertia = self.rear_axle_mass * self.track_rear**2 * AXLE_ROLL_FACTOR
+            self.rear_axle_roll_inertia = axle_roll_inertia(self.rear_axle_mass, self.track_rear)
         return self
 
     def wheel_extent(self) -> tuple[float, float]:
