@@ -63,6 +63,10 @@ class Piece:
         """Local positions the meshes must put a node at (besides the ends)."""
         return np.empty(0)
 
+    def total_mass(self) -> float:
+        """Mass of the piece (kg): the integral of ``mass`` over its length."""
+        raise NotImplementedError
+
 
 @dataclass(frozen=True)
 class UniformPiece(Piece):
@@ -114,6 +118,9 @@ class UniformPiece(Piece):
 
     def bounds(self, xa, xb):
         return self.EI_value, self.EI_value, self.mass_value, self.mass_value
+
+    def total_mass(self) -> float:
+        return self.mass_value * self.length
 
 
 @dataclass(frozen=True)
@@ -170,6 +177,11 @@ class HaunchPiece(Piece):
         ea, eb = float(self.EI(xa)), float(self.EI(xb))
         ma, mb = float(self.mass(xa)), float(self.mass(xb))
         return min(ea, eb), max(ea, eb), min(ma, mb), max(ma, mb)
+
+    def total_mass(self) -> float:
+        # integral of gamma (1 + beta xi)^2 over [0, length], closed form
+        L, be = self.length, self.beta
+        return self.gamma * (L + be * L**2 + be**2 * L**3 / 3.0)
 
 
 @dataclass(frozen=True)
@@ -233,6 +245,14 @@ class TabulatedPiece(Piece):
 
     def knots(self):
         return np.asarray(self.xi[1:-1])
+
+    def total_mass(self) -> float:
+        # b*h is quadratic on each segment (product of two linear functions): Simpson is exact
+        s = np.asarray(self.xi)
+        mid = 0.5 * (s[1:] + s[:-1])
+        f = np.array([float(self.mass(v)) for v in s])
+        fm = np.array([float(self.mass(v)) for v in mid])
+        return float(np.sum(np.diff(s) / 6.0 * (f[:-1] + 4.0 * fm + f[1:])))
 
     def bounds(self, xa, xb):
         xs = np.concatenate([[xa, xb], [k for k in self.xi if xa < k < xb]])

@@ -14,17 +14,9 @@ from vbi_ros.sim import scenario as sc
 
 
 def build_piece(p) -> pb.Piece:
-    """One scenario piece -> a physics piece."""
-    if isinstance(p, sc.RectangularPiece):
-        return pb.UniformPiece.rectangular(p.length, p.E, p.rho, p.b, p.h)
-    if isinstance(p, sc.DirectPiece):
-        return pb.UniformPiece(p.length, p.EI, p.mass, section_height=p.height,
-                               c_bot=p.c_bottom)
-    if isinstance(p, sc.HaunchPiece):
-        return pb.HaunchPiece(p.length, p.E, p.rho, p.b, p.h_start, p.h_end)
-    if isinstance(p, sc.TabulatedPiece):
-        widths = p.b if isinstance(p.b, list) else [p.b] * len(p.s)
-        return pb.TabulatedPiece(xi=p.s, heights=p.h, widths=widths, E=p.E, rho=p.rho)
+    """One scenario piece -> a physics piece (the piece describes which: ``p.physics()``)."""
+    if isinstance(p, sc.bridge._Piece):
+        return p.physics()
     raise TypeError(f"unknown piece {type(p).__name__}")
 
 

@@ -7,6 +7,7 @@ from typing import Annotated, Literal, Union
 import numpy as np
 from pydantic import Discriminator, Field, Tag, model_validator
 
+from vbi_ros.physics import beam as pb
 from vbi_ros.sim.scenario.fields import (
     POSITION_TOL,
     Float,
@@ -18,7 +19,36 @@ from vbi_ros.sim.scenario.fields import (
 )
 
 
-class RectangularPiece(_Model):
+class _Piece(_Model):
+    """A piece's section law is physics' (:mod:`vbi_ros.physics.beam`): these ask the physics
+    piece built from the fields; ``s`` is m from the piece start."""
+
+    def physics(self) -> pb.Piece:
+        """The :mod:`vbi_ros.physics.beam` piece these fields describe."""
+        raise NotImplementedError
+
+    def height_at(self, s: float) -> float:
+        """Section height, m."""
+        return float(self.physics().height(s))
+
+    def EI_at(self, s: float) -> float:
+        """Bending stiffness, N m^2."""
+        return float(self.physics().EI(s))
+
+    def mass_at(self, s: float) -> float:
+        """Mass per unit length, kg/m."""
+        return float(self.physics().mass(s))
+
+    def c_bottom_at(self, s: float) -> float:
+        """Neutral axis to bottom fibre, m."""
+        return float(self.physics().c_bottom(s))
+
+    def total_mass(self) -> float:
+        """Mass of the piece, kg."""
+        return self.physics().total_mass()
+
+
+class RectangularPiece(_Piece):
     """Uniform rectangular section: EI = E*b*h^3/12, mass = rho*b*h (kg/m)."""
 
     type: Literal["rectangular"] = Field(description="Piece kind.")
@@ -28,31 +58,11 @@ class RectangularPiece(_Model):
     b: Float = Field(gt=0, description="Section width, m.")
     h: Float = Field(gt=0, description="Section height, m.")
 
-    def height_at(self, s: float) -> float:
-        """Section height (m) at s (m from the piece start)."""
-        return self.h
-
-    def width_at(self, s: float) -> float:
-        return self.b
-
-    def EI_at(self, s: float) -> float:
-        """Bending stiffness, N m^2."""
-        return self.E * self.b * self.h**3 / 12.0
-
-    def mass_at(self, s: float) -> float:
-        """Mass per unit length, kg/m."""
-        return self.rho * self.b * self.h
-
-    def c_bottom_at(self, s: float) -> float:
-        """Neutral axis to bottom fibre, m."""
-        return self.h / 2.0
-
-    def total_mass(self) -> float:
-        """Mass of the piece, kg."""
-        return self.mass_at(0.0) * self.length
+    def physics(self) -> pb.Piece:
+        return pb.UniformPiece.rectangular(self.length, self.E, self.rho, self.b, self.h)
 
 
-class DirectPiece(_Model):
+class DirectPiece(_Piece):
     """Uniform section given directly by its bending stiffness, mass per length and height."""
 
     type: Literal["direct"] = Field(description="Piece kind.")
@@ -70,26 +80,12 @@ class DirectPiece(_Model):
             raise ValueError(f"c_bottom {self.c_bottom:g} m must be <= height {self.height:g} m")
         return self
 
-    def height_at(self, s: float) -> float:
-        return self.height
-
-    def width_at(self, s: float) -> float | None:
-        return None
-
-    def EI_at(self, s: float) -> float:
-        return self.EI
-
-    def mass_at(self, s: float) -> float:
-        return self.mass
-
-    def c_bottom_at(self, s: float) -> float:
-        return self.height / 2.0 if self.c_bottom is None else self.c_bottom
-
-    def total_mass(self) -> float:
-        return self.mass * self.length
+    def physics(self) -> pb.Piece:
+        return pb.UniformPiece(self.length, self.EI, self.mass, section_height=self.height,
+                               c_bot=self.c_bottom)
 
 
-class HaunchPiece(_Model):
+class HaunchPiece(_Piece):
     """Parabolic haunch, constant width: h(s) = h_start*(1 + beta*s)^2 with
     beta = (sqrt(h_end/h_start) - 1)/length, so EI = E*b*h^3/12 is proportional to
     (1 + beta*s)^6 and the mass rho*b*h to (1 + beta*s)^2 (s = m from the piece start)."""
@@ -105,30 +101,13 @@ class HaunchPiece(_Model):
     @property
     def beta(self) -> float:
         """Taper parameter beta, 1/m."""
-        return (math.sqrt(self.h_end / self.h_start) - 1.0) / self.length
+        return self.physics().beta
 
-    def height_at(self, s: float) -> float:
-        return self.h_start * (1.0 + self.beta * s) ** 2
-
-    def width_at(self, s: float) -> float:
-        return self.b
-
-    def EI_at(self, s: float) -> float:
-        return self.E * self.b * self.height_at(s) ** 3 / 12.0
-
-    def mass_at(self, s: float) -> float:
-        return self.rho * self.b * self.height_at(s)
-
-    def c_bottom_at(self, s: float) -> float:
-        return self.height_at(s) / 2.0
-
-    def total_mass(self) -> float:
-        # integral of h_start (1 + beta s)^2 over [0, length], closed form
-        L, be = self.length, self.beta
-        return self.rho * self.b * self.h_start * (L + be * L**2 + be**2 * L**3 / 3.0)
+    def physics(self) -> pb.Piece:
+        return pb.HaunchPiece(self.length, self.E, self.rho, self.b, self.h_start, self.h_end)
 
 
-class TabulatedPiece(_Model):
+class TabulatedPiece(_Piece):
     """Rectangular section with height (and optionally width) tabulated at stations s (m from
     the piece start), linearly interpolated between them: EI = E*b*h^3/12, mass = rho*b*h."""
 
@@ -159,28 +138,9 @@ class TabulatedPiece(_Model):
             raise ValueError("s must be strictly increasing")
         return self
 
-    def height_at(self, s: float) -> float:
-        return float(np.interp(s, self.s, self.h))
-
-    def width_at(self, s: float) -> float:
-        return float(self.b) if not isinstance(self.b, list) else float(np.interp(s, self.s, self.b))
-
-    def EI_at(self, s: float) -> float:
-        return self.E * self.width_at(s) * self.height_at(s) ** 3 / 12.0
-
-    def mass_at(self, s: float) -> float:
-        return self.rho * self.width_at(s) * self.height_at(s)
-
-    def c_bottom_at(self, s: float) -> float:
-        return self.height_at(s) / 2.0
-
-    def total_mass(self) -> float:
-        # b*h is quadratic on each segment (product of two linear functions): Simpson is exact
-        s = np.asarray(self.s)
-        mid = 0.5 * (s[1:] + s[:-1])
-        f = np.array([self.mass_at(v) for v in s])
-        fm = np.array([self.mass_at(v) for v in mid])
-        return float(np.sum(np.diff(s) / 6.0 * (f[:-1] + 4.0 * fm + f[1:])))
+    def physics(self) -> pb.Piece:
+        widths = self.b if isinstance(self.b, list) else [self.b] * len(self.s)
+        return pb.TabulatedPiece(xi=self.s, heights=self.h, widths=widths, E=self.E, rho=self.rho)
 
 
 Piece = Annotated[Union[RectangularPiece, DirectPiece, HaunchPiece, TabulatedPiece],

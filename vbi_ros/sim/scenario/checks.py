@@ -8,9 +8,9 @@ from typing import TYPE_CHECKING, Any
 from pydantic import ValidationError
 from pydantic_core import InitErrorDetails, PydanticCustomError
 
+from vbi_ros.physics import newmark
 from vbi_ros.sim.scenario.bridge import HaunchPiece, RectangularPiece, TabulatedPiece
 from vbi_ros.sim.scenario.fields import POSITION_TOL
-from vbi_ros.sim.scenario.numerics import _newmark_critical
 from vbi_ros.sim.scenario.run import AfterLastVehicle
 from vbi_ros.sim.scenario.sensors import (
     BRIDGE_SENSORS,
@@ -237,8 +237,8 @@ def warnings(scn: Scenario) -> list[str]:
                            f"the section height {h:g} m (> 60 %: beyond the range the "
                            "Dimarogonas compliance fit was made for)")
     s = scn.solver
-    if s.beta < (s.gamma + 0.5) ** 2 / 4.0:
-        crit = _newmark_critical(s.beta, s.gamma)
+    if not newmark.unconditionally_stable(s.beta, s.gamma):
+        crit = newmark.critical_omega_dt(s.beta, s.gamma)
         out.append(f"solver.beta: Newmark beta={s.beta:g}, gamma={s.gamma:g} is only "
                    f"conditionally stable (needs omega_max*dt < {crit:.4g})")
     rigid = [sp.x for sp in br.supports if sp.type != "spring"]

@@ -1,44 +1,17 @@
-"""Newmark time-step numerics: period error, stability limit and the dt warning."""
+"""The dt warning: the scenario's time step against the Newmark accuracy and stability rules
+of :mod:`vbi_ros.physics.newmark` (their home; re-exported here under the names this API
+has always had)."""
 from __future__ import annotations
 
 import math
 
-import numpy as np
+from vbi_ros.physics.newmark import critical_omega_dt as _newmark_critical
+from vbi_ros.physics.newmark import period_error as newmark_period_error
 
 #: relative period elongation of the highest mode kept above which dt_warning warns (1 %)
 PERIOD_ERROR_WARN = 0.01
 
-
-def _amplification(omega_dt: float, beta: float, gamma: float) -> np.ndarray:
-    # undamped Newmark on u'' + w^2 u = 0, state (u, dt*v), W = w*dt:
-    # u1 (1 + b W^2) = (1 - (1/2 - b) W^2) u0 + V0;  V1 = V0 - W^2 ((1 - g) u0 + g u1)
-    W2 = omega_dt**2
-    a11 = (1.0 - (0.5 - beta) * W2) / (1.0 + beta * W2)
-    a12 = 1.0 / (1.0 + beta * W2)
-    return np.array([[a11, a12],
-                     [-W2 * (1.0 - gamma) - gamma * W2 * a11, 1.0 - gamma * W2 * a12]])
-
-
-def newmark_period_error(omega_dt: float, beta: float = 0.25, gamma: float = 0.5) -> float:
-    """Relative period error T_numerical/T - 1 of undamped Newmark(beta, gamma) at omega*dt
-    (from the amplification matrix; > 0 elongation, < 0 shortening); inf if the step is
-    unstable or non-oscillatory."""
-    if not (math.isfinite(omega_dt) and omega_dt >= 0):
-        raise ValueError(f"omega*dt must be finite and >= 0, got {omega_dt}")
-    if omega_dt == 0:
-        return 0.0
-    lam = np.linalg.eigvals(_amplification(omega_dt, beta, gamma))
-    if np.max(np.abs(lam)) > 1.0 + 1e-12 or abs(lam[0].imag) < 1e-300:
-        return math.inf
-    return omega_dt / abs(np.angle(lam[0])) - 1.0
-
-
-def _newmark_critical(beta: float, gamma: float) -> float:
-    """Stability limit of omega*dt for undamped Newmark (inf if unconditionally stable)."""
-    d = gamma / 2.0 - beta
-    if beta >= (gamma + 0.5) ** 2 / 4.0 or d <= 0:
-        return math.inf
-    return 1.0 / math.sqrt(d)
+__all__ = ["PERIOD_ERROR_WARN", "_newmark_critical", "dt_warning", "newmark_period_error"]
 
 
 def dt_warning(dt: float, omega_max: float, beta: float = 0.25, gamma: float = 0.5,
