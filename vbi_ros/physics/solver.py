@@ -27,7 +27,7 @@ from typing import NamedTuple
 import numpy as np
 from scipy.linalg.lapack import dgesv as _dgesv  # type: ignore[import-untyped]
 
-from . import _kernel
+from . import _kernel, crossing
 from ._piecewise import BeamModes, Pieces
 from .modal_basis import ModalBasis
 from .roughness import RoadProfile
@@ -74,9 +74,8 @@ class VehicleRun:
     # --- kinematics (bridge length needed to place the entry/exit ends) ---
     def x_ref(self, t, length: float):
         """Reference-point position (m) at time(s) ``t`` (s) on a deck of ``length`` m."""
-        dx_max = self.model.wheel_dx.max()
-        x_entry = 0.0 if self.direction == 1 else float(length)
-        return x_entry + self.direction * (self.speed * (np.asarray(t, float) - self.entry_time) - dx_max)
+        return crossing.x_ref(t, length, self.speed, self.entry_time, self.direction,
+                              self.model.wheel_dx.max())
 
     def start_x(self, length: float) -> float:
         """Reference-point position (m) where the approach starts."""
@@ -85,12 +84,12 @@ class VehicleRun:
     @property
     def start_time(self) -> float:
         """Time (s) the vehicle starts (may be < 0: then it starts at t = 0, part-way)."""
-        return self.entry_time - self.approach / self.speed
+        return crossing.start_time(self.entry_time, self.approach, self.speed)
 
     def exit_time(self, length: float) -> float:
         """Time (s) its rear-most wheel leaves the deck."""
         dx = self.model.wheel_dx
-        return self.entry_time + (length + dx.max() - dx.min()) / self.speed
+        return crossing.exit_time(self.entry_time, length, self.speed, dx.max(), dx.min())
 
     def end_time(self, length: float) -> float:
         """Time (s) after which it is inactive."""

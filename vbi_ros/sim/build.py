@@ -40,15 +40,10 @@ def modal_options(scn: sc.Scenario) -> dict:
 
 
 def build_vehicle_model(v) -> pv.VehicleModel:
-    """One scenario vehicle -> its physics model."""
-    if isinstance(v, sc.MovingForce):
-        return pv.MovingForce(v.force)
-    if isinstance(v, sc.MovingMass):
-        return pv.MovingMass(v.mass)
-    if isinstance(v, sc.SDOFVehicle):
-        return pv.SprungMass(**v.physics_kwargs())
-    if isinstance(v, sc.Truck7DOF):
-        return pv.Truck7DOF(**v.physics_kwargs())
+    """One scenario vehicle -> its physics model (the vehicle describes which:
+    ``v.physics_model()``, with the physics keywords of ``v.PHYSICS_NAMES``)."""
+    if isinstance(v, sc.vehicles._VehicleBase):
+        return v.physics_model()
     raise TypeError(f"unknown vehicle {type(v).__name__}")
 
 

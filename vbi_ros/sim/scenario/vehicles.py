@@ -6,6 +6,7 @@ from typing import Annotated, Literal, Union
 
 from pydantic import Field, model_validator
 
+from vbi_ros.physics import crossing
 from vbi_ros.physics import vehicles as pv
 from vbi_ros.physics.vehicles import axle_roll_inertia
 from vbi_ros.sim.scenario.fields import Float, Id, PosFloat, _Model
@@ -28,10 +29,6 @@ class _VehicleBase(_Model):
     approach_length: Float = Field(default=0.0, ge=0, description=(
         "Rigid road run before the deck, m (leading wheel to the deck end at entry_time)."))
 
-    #: (dx ahead of the reference point, m) of the leading and trailing wheels
-    def wheel_extent(self) -> tuple[float, float]:
-        return 0.0, 0.0
-
     n_axles: typing.ClassVar[int] = 0
     has_body: typing.ClassVar[bool] = False
     #: field -> keyword of the physics model's constructor (sdof, truck7dof)
@@ -41,21 +38,33 @@ class _VehicleBase(_Model):
         """The physics model's keyword arguments from this vehicle's fields."""
         return {ph: getattr(self, f) for f, ph in self.PHYSICS_NAMES.items()}
 
-    def start_x(self, bridge_length: float) -> float:
-        """Reference-point x (m) at entry_time."""
-        lead, _ = self.wheel_extent()
-        if self.direction == 1:
-            return 0.0 - self.approach_length - lead + 0.0
-        return bridge_length + self.approach_length + lead
+    def physics_model(self) -> pv.VehicleModel:
+        """The :mod:`vbi_ros.physics.vehicles` model these fields describe."""
+        raise NotImplementedError
+
+    def wheel_extent(self) -> tuple[float, float]:
+        """dx (m, ahead of the reference point) of the leading and the trailing wheel, from
+        the physics model's wheels."""
+        dx = self.physics_model().wheel_dx
+        return float(dx.max()), float(dx.min())
 
     def deck_entry_time(self) -> float:
-        """Time the leading wheel reaches the deck, s."""
+        """Time the leading wheel reaches the deck, s (the solver's ``entry_time``)."""
         return self.entry_time + self.approach_length / self.speed
 
+    def start_x(self, bridge_length: float) -> float:
+        """Reference-point x (m) where the approach starts (at entry_time):
+        :mod:`vbi_ros.physics.crossing`, as the solver places it."""
+        lead, _ = self.wheel_extent()
+        t_entry = self.deck_entry_time()
+        t0 = crossing.start_time(t_entry, self.approach_length, self.speed)
+        return float(crossing.x_ref(t0, bridge_length, self.speed, t_entry, self.direction, lead))
+
     def exit_time(self, bridge_length: float) -> float:
-        """Time the trailing wheel leaves the deck, s."""
+        """Time the trailing wheel leaves the deck, s (:mod:`vbi_ros.physics.crossing`)."""
         lead, trail = self.wheel_extent()
-        return self.entry_time + (self.approach_length + bridge_length + lead - trail) / self.speed
+        return float(crossing.exit_time(self.deck_entry_time(), bridge_length, self.speed,
+                                        lead, trail))
 
 
 class MovingForce(_VehicleBase):
@@ -64,12 +73,18 @@ class MovingForce(_VehicleBase):
     type: Literal["moving_force"] = Field(description="Vehicle kind.")
     force: Float = Field(default=100e3, gt=0, description="Downward load magnitude, N.")
 
+    def physics_model(self) -> pv.VehicleModel:
+        return pv.MovingForce(self.force)
+
 
 class MovingMass(_VehicleBase):
     """A point mass riding the deck surface (rigid contact; its inertia is coupled)."""
 
     type: Literal["moving_mass"] = Field(description="Vehicle kind.")
     mass: Float = Field(default=10e3, gt=0, description="Mass, kg.")
+
+    def physics_model(self) -> pv.VehicleModel:
+        return pv.MovingMass(self.mass)
 
 
 class SDOFVehicle(_VehicleBase):
@@ -100,6 +115,9 @@ class SDOFVehicle(_VehicleBase):
         if self.c_tyre and self.k_tyre is None:
             raise ValueError("c_tyre needs k_tyre (N/m)")
         return self
+
+    def physics_model(self) -> pv.VehicleModel:
+        return pv.SprungMass(**self.physics_kwargs())
 
 
 class Truck7DOF(_VehicleBase):
@@ -170,8 +188,8 @@ class Truck7DOF(_VehicleBase):
             self.rear_axle_roll_inertia = axle_roll_inertia(self.rear_axle_mass, self.track_rear)
         return self
 
-    def wheel_extent(self) -> tuple[float, float]:
-        return self.l_front, -self.l_rear
+    def physics_model(self) -> pv.VehicleModel:
+        return pv.Truck7DOF(**self.physics_kwargs())
 
 
 Vehicle = Annotated[Union[MovingForce, MovingMass, SDOFVehicle, Truck7DOF],
