@@ -52,6 +52,53 @@ def flexibility(depth: float, height: float, variant: str = "paper") -> float:
     return 5.346 * height * dimarogonas_f(depth / height, variant)
 
 
+#: the Dimarogonas polynomial fit of the compliance is valid for depth/height <= 0.6
+FIT_MAX_DEPTH_RATIO = 0.6
+#: shallower cracks (depth / section height) cannot be modelled: below it a crack changes the
+#: frequencies by < ~1e-8 (nothing a monitoring system could see) while its rotational
+#: spring, EI / lambda, is so stiff that the exact method's dynamic stiffness loses its
+#: conditioning (depth/h = 5e-7 fails, 5e-6 already costs 2e-6 of the first frequency)
+DEPTH_MIN_RATIO = 1e-4
+#: the same bound as a flexibility: lambda = 5.346 h f(1e-4) (f(z) ~ 1.862 z^2) ~ 1e-7 h
+FLEX_MIN_RATIO = 1e-7
+
+
+class CrackError(ValueError):
+    """A crack the model cannot take: ``field`` names its value at fault ("depth" or
+    "flexibility"), ``detail`` says what is wrong and what is allowed (it starts with the
+    value), ``x`` (m) is where the crack is."""
+
+    def __init__(self, x: float, field: str, detail: str):
+        self.x, self.field, self.detail = x, field, detail
+        super().__init__(f"crack at x={x:g} m: {field} {detail}")
+
+
+def check_section(x: float, height: float, depth: float | None = None,
+                  flexibility: float | None = None) -> None:
+    """Raise :class:`CrackError` if a crack at ``x`` (m) of this ``depth`` or ``flexibility``
+    (m) cannot be modelled in a section ``height`` (m) high: as deep as the section, or so
+    shallow (``DEPTH_MIN_RATIO``, ``FLEX_MIN_RATIO``) that it is numerically rigid."""
+    if depth is not None and depth >= height:
+        raise CrackError(x, "depth", f"{depth:g} m must be < the section height {height:g} m "
+                                     f"at x = {x:g} m")
+    if depth is not None and depth < DEPTH_MIN_RATIO * height:
+        raise CrackError(x, "depth", f"{depth:g} m is too shallow to model: below "
+                                     f"{DEPTH_MIN_RATIO:g} of the section height {height:g} m "
+                                     "the crack changes no frequency measurably and its spring "
+                                     "is numerically rigid; remove it or give depth >= "
+                                     f"{DEPTH_MIN_RATIO * height:.3g} m")
+    if flexibility is not None and flexibility < FLEX_MIN_RATIO * height:
+        raise CrackError(x, "flexibility", f"{flexibility:g} m is too small to model (below "
+                                           f"{FLEX_MIN_RATIO:g} of the section height "
+                                           f"{height:g} m: numerically rigid); remove the "
+                                           f"crack or give >= {FLEX_MIN_RATIO * height:.3g} m")
+
+
+def beyond_fit(depth: float, height: float) -> bool:
+    """True if ``depth / height`` exceeds the range the Dimarogonas fit was made for."""
+    return depth > FIT_MAX_DEPTH_RATIO * height
+
+
 @dataclass(frozen=True)
 class Crack:
     """An open crack at ``x`` (m from the left end), given by ``depth`` (m) or directly by

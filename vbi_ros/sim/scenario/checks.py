@@ -8,6 +8,7 @@ from typing import TYPE_CHECKING, Any
 from pydantic import ValidationError
 from pydantic_core import InitErrorDetails, PydanticCustomError
 
+from vbi_ros.physics import crack as pcrack
 from vbi_ros.physics import newmark
 from vbi_ros.sim.scenario.bridge import HaunchPiece, RectangularPiece, TabulatedPiece
 from vbi_ros.sim.scenario.fields import POSITION_TOL
@@ -23,15 +24,10 @@ from vbi_ros.sim.scenario.sensors import (
 if TYPE_CHECKING:
     from vbi_ros.sim.scenario.model import Scenario
 
-#: the Dimarogonas polynomial fit of the crack compliance is valid for depth/height <= 0.6
-CRACK_DEPTH_WARN_RATIO = 0.6
-#: shallower cracks (depth / section height) are refused: below it a crack changes the
-#: frequencies by < ~1e-8 (nothing a monitoring system could see) while its rotational
-#: spring, EI / lambda, is so stiff that the exact method's dynamic stiffness loses its
-#: conditioning (depth/h = 5e-7 fails, 5e-6 already costs 2e-6 of the first frequency)
-CRACK_DEPTH_MIN_RATIO = 1e-4
-#: the same bound as a flexibility: lambda = 5.346 h f(1e-4) (f(z) ~ 1.862 z^2) ~ 1e-7 h
-CRACK_FLEX_MIN_RATIO = 1e-7
+# the crack rules and their bounds are physics' (vbi_ros.physics.crack); named here as well
+CRACK_DEPTH_WARN_RATIO = pcrack.FIT_MAX_DEPTH_RATIO
+CRACK_DEPTH_MIN_RATIO = pcrack.DEPTH_MIN_RATIO
+CRACK_FLEX_MIN_RATIO = pcrack.FLEX_MIN_RATIO
 #: deepest section accepted, as a fraction of the bridge length (Euler-Bernoulli theory
 #: needs a slender beam; the paper's decks have 1/27 to 1/12)
 MAX_DEPTH_RATIO = 0.25
@@ -142,22 +138,11 @@ def _cracks(scn: Scenario, errs: list[InitErrorDetails]) -> None:
             errs.append(_semantic(loc + ("x",), f"{c.x:g} m is on a section change "
                                   f"(height {hl:g} / {hr:g} m): crack depth ratio ambiguous",
                                   c.x))
-        elif c.depth is not None and c.depth >= hl:
-            errs.append(_semantic(loc + ("depth",), f"{c.depth:g} m must be < the section "
-                                  f"height {hl:g} m at x = {c.x:g} m", c.depth))
-        elif c.depth is not None and c.depth < CRACK_DEPTH_MIN_RATIO * hl:
-            errs.append(_semantic(loc + ("depth",), f"{c.depth:g} m is too shallow to "
-                                  f"model: below {CRACK_DEPTH_MIN_RATIO:g} of the section "
-                                  f"height {hl:g} m the crack changes no frequency "
-                                  "measurably and its spring is numerically rigid; remove "
-                                  f"it or give depth >= {CRACK_DEPTH_MIN_RATIO * hl:.3g} m",
-                                  c.depth))
-        elif c.flexibility is not None and c.flexibility < CRACK_FLEX_MIN_RATIO * hl:
-            errs.append(_semantic(loc + ("flexibility",), f"{c.flexibility:g} m is too "
-                                  f"small to model (below {CRACK_FLEX_MIN_RATIO:g} of the "
-                                  f"section height {hl:g} m: numerically rigid); remove "
-                                  f"the crack or give >= {CRACK_FLEX_MIN_RATIO * hl:.3g} m",
-                                  c.flexibility))
+        else:
+            try:
+                pcrack.check_section(c.x, hl, c.depth, c.flexibility)
+            except pcrack.CrackError as exc:
+                errs.append(_semantic(loc + (exc.field,), exc.detail, getattr(c, exc.field)))
 
 
 def _vehicles(scn: Scenario, errs: list[InitErrorDetails]) -> None:
@@ -232,7 +217,7 @@ def warnings(scn: Scenario) -> list[str]:
     for i, c in enumerate(scn.cracks):
         if c.depth is not None:
             h = br.height(c.x)
-            if c.depth > CRACK_DEPTH_WARN_RATIO * h:
+            if pcrack.beyond_fit(c.depth, h):
                 out.append(f"cracks[{i}].depth: {c.depth:g} m is {100 * c.depth / h:.0f} % of "
                            f"the section height {h:g} m (> 60 %: beyond the range the "
                            "Dimarogonas compliance fit was made for)")
