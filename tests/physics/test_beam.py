@@ -75,8 +75,8 @@ def test_given_flexibility_is_kept_and_checked():
     ([Crack(12.0, depth=0.1)], "outside the beam"),
     ([Crack(5.0, depth=0.1)], "on a support"),
     ([Crack(3.0, depth=0.1), Crack(3.0, depth=0.2)], "same place"),
-    ([Crack(3.0, depth=1.0)], "less than the section height"),
-    ([Crack(3.0, depth=1.5)], "less than the section height"),
+    ([Crack(3.0, depth=1.0)], "depth 1 m must be < the section height 1 m"),
+    ([Crack(3.0, depth=1.5)], "depth 1.5 m must be < the section height 1 m"),
 ])
 def test_bad_cracks_are_rejected(cracks, msg):
     with pytest.raises(ValueError, match=msg):

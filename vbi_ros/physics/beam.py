@@ -15,6 +15,7 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 
 from vbi_ros.physics.crack import Crack
+from vbi_ros.physics.crack import check_depth as check_crack_depth
 from vbi_ros.physics.crack import flexibility as crack_flexibility
 
 
@@ -386,9 +387,7 @@ class Beam:
                                  f"there is unknown: give the piece a height or the crack a "
                                  f"flexibility")
             h = float(h)
-            if c.depth >= h:
-                raise ValueError(f"crack at x={c.x:g} m: depth {c.depth:g} m must be less than "
-                                 f"the section height {h:g} m")
+            check_crack_depth(c.x, c.depth, h)
             lam_d = crack_flexibility(c.depth, h, self.crack_variant)
             if lam is not None and abs(lam - lam_d) > 1e-9 * lam_d:
                 raise ValueError(f"crack at x={c.x:g} m: flexibility {lam:g} m disagrees with "

@@ -73,14 +73,21 @@ class CrackError(ValueError):
         super().__init__(f"crack at x={x:g} m: {field} {detail}")
 
 
+def check_depth(x: float, depth: float, height: float) -> None:
+    """Raise :class:`CrackError` unless a crack ``depth`` (m) at ``x`` (m) is less than the
+    section ``height`` (m) there (the rule every crack obeys; :meth:`Beam` applies it)."""
+    if depth >= height:
+        raise CrackError(x, "depth", f"{depth:g} m must be < the section height {height:g} m "
+                                     f"at x = {x:g} m")
+
+
 def check_section(x: float, height: float, depth: float | None = None,
                   flexibility: float | None = None) -> None:
     """Raise :class:`CrackError` if a crack at ``x`` (m) of this ``depth`` or ``flexibility``
     (m) cannot be modelled in a section ``height`` (m) high: as deep as the section, or so
     shallow (``DEPTH_MIN_RATIO``, ``FLEX_MIN_RATIO``) that it is numerically rigid."""
-    if depth is not None and depth >= height:
-        raise CrackError(x, "depth", f"{depth:g} m must be < the section height {height:g} m "
-                                     f"at x = {x:g} m")
+    if depth is not None:
+        check_depth(x, depth, height)
     if depth is not None and depth < DEPTH_MIN_RATIO * height:
         raise CrackError(x, "depth", f"{depth:g} m is too shallow to model: below "
                                      f"{DEPTH_MIN_RATIO:g} of the section height {height:g} m "
