@@ -240,3 +240,25 @@ def test_physics_total_mass_closed_forms():
         ref = quad(lambda x: float(p.mass(x)), 0.0, p.length, points=list(p.knots()) or None,
                    epsabs=0, epsrel=1e-13)[0]
         assert p.total_mass() == pytest.approx(ref, rel=1e-12)
+
+
+def test_a_physics_refusal_of_a_piece_is_a_located_problem(monkeypatch):
+    def refuse(self):
+        raise ValueError("haunch: refused by physics")
+    monkeypatch.setattr(pb.HaunchPiece, "__post_init__", refuse)
+    bridge = {"pieces": [PIECES[0], PIECES[2]], "supports": [{"x": 0.0}, {"x": 19.8}]}
+    with pytest.raises(sc.ScenarioError) as e:
+        sc.scenario_from_dict({"bridge": bridge, "solver": {"duration": 1.0},
+                               "cracks": [{"x": 3.0, "depth": 0.1}]})
+    assert e.value.problems == ["bridge.pieces[1]: haunch: refused by physics"]
+
+
+def test_tabulated_first_station_within_tolerance_builds():
+    # the scenario accepts s[0] within POSITION_TOL of 0; physics gets exactly 0
+    s = scenario(bridge={"pieces": [{**PIECES[3], "s": [1e-7, 4.0, 10.0]}],
+                         "supports": [{"x": 0.0}, {"x": 10.0}], "modal_method": "fe"},
+                 cracks=[{"x": 3.0, "depth": 0.1}])
+    assert s.bridge.pieces[0].physics().xi[0] == 0.0
+    assert s.bridge.total_mass() == scenario(bridge={
+        "pieces": [PIECES[3]], "supports": [{"x": 0.0}, {"x": 10.0}],
+        "modal_method": "fe"}).bridge.total_mass()

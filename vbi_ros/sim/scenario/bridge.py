@@ -140,7 +140,9 @@ class TabulatedPiece(_Piece):
 
     def physics(self) -> pb.Piece:
         widths = self.b if isinstance(self.b, list) else [self.b] * len(self.s)
-        return pb.TabulatedPiece(xi=self.s, heights=self.h, widths=widths, E=self.E, rho=self.rho)
+        # the first station is 0 to POSITION_TOL (validated); physics takes it as exactly 0
+        xi = [0.0, *self.s[1:]] if self.s[0] != 0.0 else self.s
+        return pb.TabulatedPiece(xi=xi, heights=self.h, widths=widths, E=self.E, rho=self.rho)
 
 
 Piece = Annotated[Union[RectangularPiece, DirectPiece, HaunchPiece, TabulatedPiece],

@@ -58,13 +58,28 @@ def _divides(rate: float, solver_rate: float) -> int | None:
 def check(scn: Scenario) -> None:
     """Raise a ValidationError listing every cross-field problem of ``scn`` (none: return)."""
     errs: list[InitErrorDetails] = []
+    built = _pieces(scn, errs)
     _bridge(scn, errs)
-    _cracks(scn, errs)
+    if built:
+        _cracks(scn, errs)
     _vehicles(scn, errs)
     rate = _rates(scn, errs)
     _sensors(scn, errs, rate)
     if errs:
         raise ValidationError.from_exception_data("Scenario", errs)
+
+
+def _pieces(scn: Scenario, errs: list[InitErrorDetails]) -> bool:
+    """Build each piece's physics (its section law); a refusal becomes a problem located at
+    the piece. True if every piece was built (the crack checks need their heights)."""
+    ok = True
+    for i, p in enumerate(scn.bridge.pieces):
+        try:
+            p.physics()
+        except ValueError as exc:
+            errs.append(_semantic(("bridge", "pieces", i), str(exc)))
+            ok = False
+    return ok
 
 
 def _bridge(scn: Scenario, errs: list[InitErrorDetails]) -> None:
