@@ -103,7 +103,7 @@ class HaunchPiece(_Piece):
         """Taper parameter beta, 1/m."""
         return self.physics().beta
 
-    def physics(self) -> pb.Piece:
+    def physics(self) -> pb.HaunchPiece:
         return pb.HaunchPiece(self.length, self.E, self.rho, self.b, self.h_start, self.h_end)
 
 
@@ -141,8 +141,9 @@ class TabulatedPiece(_Piece):
     def physics(self) -> pb.Piece:
         widths = self.b if isinstance(self.b, list) else [self.b] * len(self.s)
         # the first station is 0 to POSITION_TOL (validated); physics takes it as exactly 0
-        xi = [0.0, *self.s[1:]] if self.s[0] != 0.0 else self.s
-        return pb.TabulatedPiece(xi=xi, heights=self.h, widths=widths, E=self.E, rho=self.rho)
+        xi = (0.0, *self.s[1:]) if self.s[0] != 0.0 else tuple(self.s)
+        return pb.TabulatedPiece(xi=xi, heights=tuple(self.h), widths=tuple(widths), E=self.E,
+                                 rho=self.rho)
 
 
 Piece = Annotated[Union[RectangularPiece, DirectPiece, HaunchPiece, TabulatedPiece],
