@@ -38,6 +38,7 @@ import numpy as np
 
 from vbi_ros.errors import ConfigError, VbiError
 from vbi_ros.physics import _kernel
+from vbi_ros.physics.environment import T_REF
 from vbi_ros.sim import _disk_lru, budget, build
 from vbi_ros.sim import scenario as sc
 from vbi_ros.sim.sensors import SignalChain, process_chains, sensor_seed
@@ -664,6 +665,14 @@ class Simulation:
         return {"vehicles_on_bridge": sum(1 for s in states if s.on_bridge),
                 "liftoff_wheels": lift,
                 "clipped_samples": {k: v for k, v in clipped.items() if v}}
+
+    def structure_temperature(self, t) -> np.ndarray:
+        """Temperature of the structure (deg C) at sim times ``t`` (s), the shape of ``t``:
+        what temperature sensors measure. For now the reference temperature
+        :data:`vbi_ros.physics.environment.T_REF` at every time (the scenario has no
+        environment model yet; issue 15 makes it the environment's T(t))."""
+        t = np.asarray(t, float)
+        return np.full(t.shape, T_REF)
 
     # -- ground truth ----------------------------------------------------------------
     def intact_omega(self) -> np.ndarray:
