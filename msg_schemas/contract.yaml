@@ -99,6 +99,19 @@ topics:
            span reads negative), from the unloaded, undeformed position"}
       - {path: point.x, const: 0.0, unit: m, meaning: "0: the point is the sensor frame origin"}
       - {path: point.y, const: 0.0, unit: m, meaning: unused}
+  bridge_temperature:
+    name: /vbi/bridge/temperature/{sensor_id}
+    type: sensor_msgs/msg/Temperature
+    qos: sensor
+    rate_hz: 1.0
+    frame_id: "{sensor_id}"
+    what: structure temperature sensor on the bridge
+    fields:
+      - {path: temperature, primary: true, unit: deg C,
+         meaning: "temperature of the structure at the sensor (the simulation's structure
+           temperature, the reference temperature T_ref without an environment model)"}
+      - {path: variance, unit: (deg C)^2, meaning: "noise variance of temperature; 0 = noise-free
+           (as everywhere in this contract; sensor_msgs reads 0 as unknown)"}
   vehicle_odom:
     name: /vbi/vehicle/{vehicle_id}/odom
     type: nav_msgs/msg/Odometry

@@ -208,7 +208,8 @@ def test_contact_forces_sum_to_the_weight_at_rest():
 
 
 def test_rows_dot_equals_dot_rows_bit_for_bit():
-    from vbi_ros.sim.simulation import _dot_rows, _Rows
+    from vbi_ros.sim.kinds import dot_rows as _dot_rows
+    from vbi_ros.sim.simulation import _Rows
     rng = np.random.default_rng(5)
     # the compiled sum (with numba) and the numpy loop: the same bits, signed zeros too
     q = rng.standard_normal((777, 20))

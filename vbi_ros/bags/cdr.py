@@ -33,6 +33,7 @@ LAYOUTS: dict[str, list[tuple[str, str, int]]] = {
     "geometry_msgs/msg/PointStamped": _HEADER + [("point", "f8", 3)],
     "geometry_msgs/msg/WrenchStamped": _HEADER + [("wrench.force", "f8", 3),
                                                    ("wrench.torque", "f8", 3)],
+    "sensor_msgs/msg/Temperature": _HEADER + [("temperature", "f8", 1), ("variance", "f8", 1)],
     "nav_msgs/msg/Odometry": _HEADER + [
         ("child_frame_id", "string", 1),
         ("pose.pose.position", "f8", 3), ("pose.pose.orientation", "f8", 4),

@@ -23,6 +23,7 @@ import math
 import numpy as np
 
 from vbi_ros.bags.contract import load_contract
+from vbi_ros.sim import kinds
 from vbi_ros.sim.scene import BODY_HEIGHT, WHEEL_RADIUS
 
 MARKER_TYPE = "visualization_msgs/msg/MarkerArray"
@@ -50,10 +51,13 @@ RGBA = {
     "wheel": _rgba("#222222"),
     "liftoff": _rgba("#FF0000"),
     "text": _rgba("#FFFFFF"),
-    "accelerometer": _rgba("#56B4E9"),
-    "strain_gauge": _rgba("#009E73"),
-    "displacement": _rgba("#CC79A7"),
+    "sensor": _rgba("#56B4E9"),     # a SPHERE_LIST's own colour; each sphere its kind's
 }
+
+
+def sensor_rgba(sensor_type: str) -> tuple:
+    """RGBA of a bridge sensor's sphere: its kind's colour (:mod:`vbi_ros.sim.kinds`)."""
+    return _rgba(kinds.kind(sensor_type).color)
 IDENTITY = (0.0, 0.0, 0.0, 1.0)
 #: wheel cylinder axis along the vehicle's y: a quarter turn about x
 _WHEEL_Q = (math.sin(math.pi / 4), 0.0, 0.0, math.cos(math.pi / 4))
@@ -142,8 +146,8 @@ def marker_specs(scene) -> list[dict]:
                       scale=(0, 0, 0.4), color=RGBA["crack"], text=label))
     if len(scene.sensors):
         out.append(_m("sensors", 0, SPHERE_LIST, scale=(SENSOR_SIZE,) * 3,
-                      color=RGBA["accelerometer"], points=scene.sensors,
-                      colors=[RGBA[t] for t in scene.sensor_types]))
+                      color=RGBA["sensor"], points=scene.sensors,
+                      colors=[sensor_rgba(t) for t in scene.sensor_types]))
         for k, (sid, p) in enumerate(zip(scene.sensor_ids, scene.sensors)):
             out.append(_m("sensor_labels", k, TEXT, position=p + [0.0, 0.0, 0.6],
                           scale=(0, 0, 0.35), color=RGBA["text"], text=sid))
@@ -442,8 +446,8 @@ def _batch_floats(builder, sb) -> tuple[np.ndarray, np.ndarray]:
         sx, sy = builder.sensor_xy[:, 0], builder.sensor_xy[:, 1]
         head(scale=(SENSOR_SIZE,) * 3)
         points(*(v for k in range(len(sx)) for v in (sx[k], sy[k], sb.sensor_z[:, k])))
-        color(RGBA["accelerometer"])
-        cs = np.asarray([RGBA[t] for t in builder.sensor_types], np.float32).astype(float)
+        color(RGBA["sensor"])
+        cs = np.asarray([sensor_rgba(t) for t in builder.sensor_types], np.float32).astype(float)
         f4.extend(cs.reshape(-1).tolist())
         for k in range(len(sx)):
             head(position=(sx[k] + 0.0, sy[k] + 0.0, sb.sensor_z[:, k] + 0.6), scale=(0, 0, 0.35))

@@ -50,6 +50,7 @@ SCHEMA_DIR = _schema_dir()
 CONTRACT_TYPES = (
     "rosgraph_msgs/msg/Clock",
     "sensor_msgs/msg/Imu",
+    "sensor_msgs/msg/Temperature",
     "geometry_msgs/msg/Vector3Stamped",
     "geometry_msgs/msg/PointStamped",
     "geometry_msgs/msg/WrenchStamped",

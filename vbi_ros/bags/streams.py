@@ -1,8 +1,9 @@
 """A simulation's sensors as contract topics, and their samples as CDR messages.
 
 :class:`StreamEncoder` maps every sensor of a :class:`~vbi_ros.sim.simulation.Simulation` to
-its topic(s) in ``msg_schemas/contract.yaml`` and encodes a :class:`~vbi_ros.sim.simulation.Batch`
-with the bulk encoders of :mod:`vbi_ros.bags.cdr`. The live sim node publishes these bytes and
+its topic(s) in ``msg_schemas/contract.yaml``, as its kind's binding says
+(:mod:`vbi_ros.bags.bindings`: topic, fields, covariance), and encodes a
+:class:`~vbi_ros.sim.simulation.Batch` with the bulk encoders of :mod:`vbi_ros.bags.cdr`. The live sim node publishes these bytes and
 the headless path writes them, so both carry identical message data.
 """
 from __future__ import annotations
@@ -11,20 +12,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from vbi_ros.bags.bindings import Binding, binding, quaternion_rpy
 from vbi_ros.bags.cdr import FixedEncoder, encode_string
-from vbi_ros.bags.contract import load_contract
+from vbi_ros.bags.contract import TopicSpec, load_contract
 from vbi_ros.errors import ConfigError
-
-#: scenario sensor type -> contract topic key
-SENSOR_TOPIC = {
-    "accelerometer": "bridge_accel",
-    "strain_gauge": "bridge_strain",
-    "displacement": "bridge_displacement",
-    "body_accelerometer": "vehicle_imu",
-    "axle_accelerometer": "axle_imu",
-    "contact_force": "contact",
-    "odometry": "vehicle_odom",
-}
 
 
 @dataclass
@@ -39,26 +30,9 @@ class Stream:
     encoder: FixedEncoder
     sensor_id: str | None = None
     sensor_type: str | None = None
-    wheel_index: int | None = None
-
-
-def quaternion_rpy(roll, pitch, yaw) -> np.ndarray:
-    """(N, 4) quaternions x y z w of ``Rz(yaw) Ry(pitch) Rx(roll)`` (rad; REP 103)."""
-    cr, sr = np.cos(np.asarray(roll) / 2), np.sin(np.asarray(roll) / 2)
-    cp, sp = np.cos(np.asarray(pitch) / 2), np.sin(np.asarray(pitch) / 2)
-    cy, sy = np.cos(np.asarray(yaw) / 2), np.sin(np.asarray(yaw) / 2)
-    return np.column_stack([sr * cp * cy - cr * sp * sy,
-                            cr * sp * cy + sr * cp * sy,
-                            cr * cp * sy - sr * sp * cy,
-                            cr * cp * cy + sr * sp * sy])
-
-
-def _diag(var, n: int, first: int = 0) -> np.ndarray:
-    """A row-major n x n covariance with ``var`` on the diagonal from index ``first``."""
-    cov = np.zeros((n, n))
-    for i, v in enumerate(np.atleast_1d(var)):
-        cov[first + i, first + i] = float(v)
-    return cov.reshape(-1)
+    wheel_index: int | None = None      # the sensor's channel of a per-channel stream
+    binding: Binding | None = None      # how the sensor's channels become message fields
+    spec: TopicSpec | None = None       # the contract topic
 
 
 class StreamEncoder:
@@ -91,35 +65,13 @@ class StreamEncoder:
         self.by_key = {s.key: s for s in self.streams}
 
     def _add_sensor(self, info) -> None:
-        spec = self.contract.topics[SENSOR_TOPIC[info.type]]
-        var = info.noise_variance
-        if info.type in ("accelerometer", "strain_gauge", "displacement"):
-            ph = {"sensor_id": info.id}
-            defaults = {}
-            if info.type == "accelerometer":
-                defaults["linear_acceleration_covariance"] = _diag([var[0]] * 3, 3)
-        elif info.type == "contact_force":
-            for j, wheel in enumerate(info.wheel_names):
-                ph = {"vehicle_id": info.vehicle, "wheel": wheel}
-                enc = _encoder(spec, ph, {})
-                self.streams.append(Stream(f"{info.id}/{wheel}", spec.name_for(**ph), spec.type,
-                                 spec.qos(info.rate), info.rate, enc, info.id, info.type, j))
-            return
-        elif info.type == "body_accelerometer":
-            ph = {"vehicle_id": info.vehicle}
-            defaults = {"linear_acceleration_covariance": _diag([var[0]] * 3, 3),
-                        "angular_velocity_covariance": _diag(var[1:3], 3)}
-        elif info.type == "axle_accelerometer":
-            ph = {"vehicle_id": info.vehicle, "k": int(info.spec.axle) + 1}
-            defaults = {"linear_acceleration_covariance": _diag([0, 0, var[0]], 3)}
-        elif info.type == "odometry":
-            ph = {"vehicle_id": info.vehicle}
-            defaults = {"pose.covariance": _diag(var[:3], 6)}
-        else:  # pragma: no cover
-            raise ConfigError(f"sensor {info.id}: no topic for type {info.type}")
-        enc = _encoder(spec, ph, defaults)
-        self.streams.append(Stream(info.id, spec.name_for(**ph), spec.type, spec.qos(info.rate),
-                         info.rate, enc, info.id, info.type))
+        b = binding(info.type)
+        spec = self.contract.topics[b.topic]
+        defaults = b.covariance(info.noise_variance)
+        for key, ph, column in b.streams(info.id, info.vehicle, info.spec, info.channels):
+            self.streams.append(Stream(key, spec.name_for(**ph), spec.type, spec.qos(info.rate),
+                                       info.rate, _encoder(spec, ph, defaults), info.id,
+                                       info.type, column, b, spec))
 
     # -- encoding ------------------------------------------------------------------------
     def encode(self, batch) -> list[tuple[Stream, np.ndarray, np.ndarray]]:
@@ -140,30 +92,7 @@ class StreamEncoder:
         return out
 
     def _payloads(self, s: Stream, st, m) -> np.ndarray:
-        enc = s.encoder
-        kind = s.sensor_type
-        if kind == "accelerometer":
-            return enc.encode(st, **{"linear_acceleration.z": m[:, 0]})
-        if kind == "strain_gauge":
-            return enc.encode(st, **{"vector.x": m[:, 0]})
-        if kind == "displacement":
-            return enc.encode(st, **{"point.z": m[:, 0]})
-        if kind == "body_accelerometer":
-            return enc.encode(st, **{"linear_acceleration.z": m[:, 0],
-                                     "angular_velocity.x": m[:, 1],
-                                     "angular_velocity.y": m[:, 2]})
-        if kind == "axle_accelerometer":
-            return enc.encode(st, **{"linear_acceleration.z": m[:, 0]})
-        if kind == "contact_force":
-            return enc.encode(st, **{"wrench.force.z": m[:, s.wheel_index]})
-        if kind == "odometry":
-            zeros = np.zeros(len(st))
-            return enc.encode(st, **{
-                "pose.pose.position": m[:, 0:3],
-                "pose.pose.orientation": quaternion_rpy(m[:, 3], m[:, 4], m[:, 5]),
-                "twist.twist.linear": np.column_stack([m[:, 6], zeros, m[:, 7]]),
-                "twist.twist.angular": np.column_stack([m[:, 8], m[:, 9], zeros])})
-        raise ConfigError(f"stream {s.key}: cannot encode sensor type {kind}")  # pragma: no cover
+        return s.encoder.encode(st, **s.binding.values(s.spec, m, s.wheel_index))
 
     def encode_merged(self, batch):
         """Yield ``(stream key, bytes)`` for every message of ``batch`` in stamp order; at
@@ -196,4 +125,4 @@ def _encoder(spec, placeholders: dict, defaults: dict) -> FixedEncoder:
     return FixedEncoder(spec.type, strings=strings, defaults=consts)
 
 
-__all__ = ["StreamEncoder", "Stream", "SENSOR_TOPIC", "quaternion_rpy"]
+__all__ = ["StreamEncoder", "Stream", "quaternion_rpy"]

@@ -16,20 +16,12 @@ from pathlib import Path
 import numpy as np
 
 from vbi_ros.errors import BagError, ConfigError
+from vbi_ros.sim import kinds
 
-BRIDGE_TYPES = ("accelerometer", "strain_gauge", "displacement")
-#: sensor type -> (unit, label of the first channel)
-UNITS = {
-    "accelerometer": ("m/s^2", "deck acceleration"),
-    "strain_gauge": ("m/m", "bottom-fibre strain"),
-    "displacement": ("m", "deflection"),
-    "body_accelerometer": ("m/s^2", "body acceleration"),
-    "axle_accelerometer": ("m/s^2", "axle acceleration"),
-    "contact_force": ("N", "contact force"),
-    "odometry": ("m", "odometry"),
-}
-ODOM_CHANNELS = ("x", "y", "z", "roll", "pitch", "yaw", "speed", "z_rate", "roll_rate",
-                 "pitch_rate")
+#: the bridge sensor types (:mod:`vbi_ros.sim.kinds`), in registry order
+BRIDGE_TYPES = tuple(k.type for k in kinds.of_mount(kinds.BRIDGE))
+#: sensor type -> (unit, label of the first channel), from the registry
+UNITS = {k.type: (k.unit, k.label) for k in kinds.KINDS.values()}
 
 
 @dataclass
@@ -138,16 +130,8 @@ def _from_npz(p: Path) -> Run:
     return run
 
 
-def _rpy(q: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """roll, pitch, yaw (rad) of quaternions (N, 4) x y z w for q = Rz(yaw) Ry(pitch) Rx(roll)."""
-    x, y, z, w = q.T
-    roll = np.arctan2(2 * (w * x + y * z), 1 - 2 * (x * x + y * y))
-    pitch = np.arcsin(np.clip(2 * (w * y - z * x), -1.0, 1.0))
-    yaw = np.arctan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z))
-    return roll, pitch, yaw
-
-
 def _from_bag(p: Path) -> Run:
+    from vbi_ros.bags.bindings import read_values
     from vbi_ros.bags.reader import load
 
     data = load(p)
@@ -160,49 +144,12 @@ def _from_bag(p: Path) -> Run:
     scn_sensors = {s.get("id"): s for s in (scn.get("sensors") or [])
                    if isinstance(s, dict)} if isinstance(scn.get("sensors"), list) else {}
     for s in _gt_sensors(gt, p):
-        sid, kind, veh = s["id"], s["type"], s.get("vehicle")
-        chans = tuple(s.get("channels") or ())
-        if kind in BRIDGE_TYPES:
-            key = {"accelerometer": "bridge_accel", "strain_gauge": "bridge_strain",
-                   "displacement": "bridge_displacement"}[kind]
-            ser = data.sensors(key).get(sid)
-            if ser is None:
-                continue
-            vals = ser.value[:, None]
-        elif kind == "body_accelerometer":
-            ser = data.sensors("vehicle_imu").get(veh)
-            if ser is None:
-                continue
-            vals = np.column_stack([ser["linear_acceleration.z"], ser["angular_velocity.x"],
-                                    ser["angular_velocity.y"]])
-        elif kind == "axle_accelerometer":
-            axle = scn_sensors.get(sid, {}).get("axle", 0)
-            axle = axle if isinstance(axle, int) and not isinstance(axle, bool) else 0
-            ser = data.sensors("axle_imu").get(f"{veh}/{axle + 1}")
-            if ser is None:
-                continue
-            vals = ser.value[:, None]
-        elif kind == "contact_force":
-            fam = data.sensors("contact")
-            parts = [fam.get(f"{veh}/{w}") for w in chans]
-            if any(x is None for x in parts) or not parts:
-                continue
-            ser = parts[0]
-            vals = np.column_stack([x.value for x in parts])
-        elif kind == "odometry":
-            ser = data.sensors("vehicle_odom").get(veh)
-            if ser is None:
-                continue
-            roll, pitch, yaw = _rpy(ser["pose.pose.orientation"])
-            vals = np.column_stack([ser["pose.pose.position.x"], ser["pose.pose.position.y"],
-                                    ser["pose.pose.position.z"], roll, pitch, yaw,
-                                    ser["twist.twist.linear.x"], ser["twist.twist.linear.z"],
-                                    ser["twist.twist.angular.x"], ser["twist.twist.angular.y"]])
-            chans = ODOM_CHANNELS
-        else:  # pragma: no cover - the contract has no other sensor kind
+        found = read_values(data, s, scn_sensors.get(s["id"]))
+        if found is None:   # not in the bag (or a kind this version does not know)
             continue
-        run.traces[sid] = Trace(sid, kind, np.asarray(ser.t, float), np.asarray(vals, float),
-                                None, chans, s.get("x"), veh)
+        t, vals, chans = found
+        run.traces[s["id"]] = Trace(s["id"], s["type"], t, vals, None, chans, s.get("x"),
+                                    s.get("vehicle"))
     return run
 
 

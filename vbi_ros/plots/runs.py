@@ -12,18 +12,15 @@ from scipy import signal
 from vbi_ros.errors import ConfigError
 from vbi_ros.plots.data import BRIDGE_TYPES, UNITS, Run
 from vbi_ros.plots.style import COLORS, CYCLE, new_figure, save, style
+from vbi_ros.sim import kinds
 
 #: most subplot rows of one figure (the first sensors are shown)
 MAX_ROWS = 6
+#: unit scaling for display: a kind's unit -> (factor, unit label)
+UNIT_DISPLAY = {"m/s^2": (1.0, "m/s²"), "m/m": (1e6, "µε"), "m": (1e3, "mm"),
+                "N": (1e-3, "kN"), "degC": (1.0, "°C")}
 #: unit scaling for display: sensor type -> (factor, unit label)
-DISPLAY = {
-    "accelerometer": (1.0, "m/s²"),
-    "strain_gauge": (1e6, "µε"),
-    "displacement": (1e3, "mm"),
-    "body_accelerometer": (1.0, "m/s²"),
-    "axle_accelerometer": (1.0, "m/s²"),
-    "contact_force": (1e-3, "kN"),
-}
+DISPLAY = {t: UNIT_DISPLAY[u] for t, (u, _) in UNITS.items() if u in UNIT_DISPLAY}
 
 
 def psd(t, x, nperseg: int | None = None):
@@ -102,14 +99,18 @@ def _shown(run: Run, traces) -> str:
 
 
 def common_bridge_ids(a: Run, b: Run) -> list[str]:
-    """Ids of the bridge sensors both runs have (what :func:`plot_compare` can compare)."""
-    return [tr.id for tr in _bridge_traces(a) if tr.id in b.traces]
+    """Ids of the bridge response sensors both runs have (what :func:`plot_compare` can
+    compare)."""
+    return [tr.id for tr in _bridge_traces(a, response=True) if tr.id in b.traces]
 
 
-def _bridge_traces(run: Run) -> list:
-    order = {k: i for i, k in enumerate(BRIDGE_TYPES)}
-    return sorted(run.of_type(*BRIDGE_TYPES), key=lambda tr: (order[tr.type], tr.x or 0.0,
-                                                              tr.id))[:MAX_ROWS]
+def _bridge_traces(run: Run, response: bool = False) -> list:
+    """The first :data:`MAX_ROWS` bridge sensors by kind (registry order), x and id; with
+    ``response`` only the structural response kinds (no spectrum of a temperature)."""
+    types = [t for t in BRIDGE_TYPES if not response or kinds.kind(t).response]
+    order = {k: i for i, k in enumerate(types)}
+    return sorted(run.of_type(*types), key=lambda tr: (order[tr.type], tr.x or 0.0,
+                                                       tr.id))[:MAX_ROWS]
 
 
 def _empty(ax, text: str) -> None:
@@ -153,7 +154,7 @@ def plot_time_histories(run: Run, path=None):
 def plot_spectra(run: Run, path=None):
     """Welch PSD of every bridge sensor (log scale) with the ground truth's intact (dashed)
     and damaged (solid) natural frequencies marked up to the Nyquist frequency."""
-    traces = _bridge_traces(run)
+    traces = _bridge_traces(run, response=True)
     with style():
         fig, axes = new_figure(max(1, len(traces)), 1)
         axes = axes[:, 0]
@@ -248,14 +249,14 @@ def plot_compare(a: Run, b: Run, path=None, n_sensors: int = 3):
         pass
     elif a.damaged and not b.damaged:
         a, b = b, a
-    common = [tr for tr in _bridge_traces(a) if tr.id in b.traces][:n_sensors]
+    common = [tr for tr in _bridge_traces(a, response=True) if tr.id in b.traces][:n_sensors]
     n = len(common) + 1 if common else 2
     with style():
         fig, axes = new_figure(n, 1)
         axes = axes[:, 0]
         if not common:
-            ids_a = ", ".join(tr.id for tr in _bridge_traces(a)) or "none"
-            ids_b = ", ".join(tr.id for tr in _bridge_traces(b)) or "none"
+            ids_a = ", ".join(tr.id for tr in _bridge_traces(a, response=True)) or "none"
+            ids_b = ", ".join(tr.id for tr in _bridge_traces(b, response=True)) or "none"
             _empty(axes[0], f"spectra skipped: no bridge sensor id in common\n"
                             f"{a.label}: {ids_a}\n{b.label}: {ids_b}")
         for ax, tra in zip(axes, common):

@@ -37,6 +37,7 @@ from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.qos import QoSProfile
 
+from vbi_ros.bags.bindings import binding
 from vbi_ros.bags.cdr import FixedEncoder, read_strings
 from vbi_ros.bags.contract import load_contract
 from vbi_ros.errors import ConfigError
@@ -49,7 +50,7 @@ from vbi_ros.shm.messages import Encoder, topics
 from vbi_ros.shm.pipeline import MonitorPipeline
 
 NODE_NAME = "vbi_monitor"
-ACCEL = "bridge_accel"
+ACCEL = binding("accelerometer").topic   # the bridge accelerometers' contract topic
 IMU = "sensor_msgs/msg/Imu"
 TICK_S = 0.2      # wall s between handing the received samples to the pipeline's worker
 

@@ -17,6 +17,7 @@ from pathlib import Path
 
 import numpy as np
 
+from vbi_ros.bags.bindings import binding
 from vbi_ros.bags.cdr import encode_string
 from vbi_ros.bags.reader import BagData, load
 from vbi_ros.bags.writer import BagWriter
@@ -27,7 +28,8 @@ from vbi_ros.shm.messages import Encoder, topics
 from vbi_ros.shm.pipeline import MonitorPipeline, WindowResult
 from vbi_ros.shm.truth import TRUTH_TOPIC
 
-ACCEL_KEY = "bridge_accel"
+#: the contract topic of bridge accelerometers (their kind's binding)
+ACCEL_KEY = binding("accelerometer").topic
 
 
 @dataclass

@@ -16,6 +16,7 @@ import sys
 from dataclasses import dataclass, replace
 
 from vbi_ros.errors import ConfigError
+from vbi_ros.sim import kinds
 
 GiB = 1024 ** 3
 
@@ -48,11 +49,6 @@ def set_limits(**kw) -> Limits:
     return _limits
 
 
-#: bytes per message (CDR payload + MCAP record and index overhead, uncompressed), by
-#: scenario sensor type; the ROS types of docs/contract.md
-MESSAGE_BYTES = {"accelerometer": 380, "strain_gauge": 110, "displacement": 110,
-                 "body_accelerometer": 380, "axle_accelerometer": 380,
-                 "contact_force": 140, "odometry": 790}
 CLOCK_BYTES = 50
 #: modal analysis: bytes per mode^2 per (1 + a quarter of the pieces and cracks beyond one):
 #: the tabulated mode shapes (value, slope, curvature at ~40 points per mode and mode)
@@ -157,7 +153,7 @@ def estimate(scn) -> Estimate:
     npz = steps * row * 8.0
     bag = 0.0
     for s in scn.sensors:
-        bag += steps * min(1.0, s.rate * dt) * MESSAGE_BYTES.get(s.type, 400)
+        bag += steps * min(1.0, s.rate * dt) * kinds.kind(s.type).message_bytes
     bag += steps * min(1.0, scn.output.clock_rate * dt) * CLOCK_BYTES
     marker_points = br.length / 0.5 + 40 * (len(scn.vehicles) + len(scn.sensors) + len(scn.cracks))
     bag += steps * min(1.0, scn.output.marker_rate * dt) * (marker_points * 24 + 2000)

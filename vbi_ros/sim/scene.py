@@ -21,6 +21,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from vbi_ros.sim import kinds
+
 #: drawing sizes (m): wheel radius, body height and clearance above the axles, overhang of the
 #: body past the outermost axles, width margin past the outermost wheels
 WHEEL_RADIUS = 0.5
@@ -205,8 +207,7 @@ class SceneBuilder:
             except (TypeError, ValueError):
                 heights.append(np.nan)
         self.section_height = np.array(heights, float)
-        bridge_sensors = [s for s in sim.sensors if s.type in
-                          ("accelerometer", "strain_gauge", "displacement")]
+        bridge_sensors = [s for s in sim.sensors if kinds.is_bridge(s.type)]
         self.sensor_ids = tuple(s.id for s in bridge_sensors)
         self.sensor_types = tuple(s.type for s in bridge_sensors)
         sx = np.array([float(s.spec.x) for s in bridge_sensors], float)

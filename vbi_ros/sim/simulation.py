@@ -5,28 +5,16 @@
 that fell in them (:class:`SensorSamples`: sim times, measured values, clean values), plus the
 /clock instants. Results do not depend on how a run is chunked.
 
-Measurands (clean, at the solver rate; w positive up, REP 103):
-
-- accelerometer: deck acceleration ``w_tt(x)`` (m/s^2, gravity excluded);
-- strain_gauge: bottom-fibre strain ``+c_bottom(x) * w_xx(x)`` (m/m, tension +): with w up,
-  sagging has ``w_xx > 0`` and stretches the bottom fibre;
-- displacement: deflection ``w(x)`` (m);
-- strain and deflection are the modal sums plus the static correction (the exact static
-  influence lines minus the modes' static share, times the wheels' loads on the deck;
-  docs/static_correction.md) unless ``solver.static_correction`` is false;
-- body_accelerometer: ``[a_z, roll rate, pitch rate]`` at body point (dx ahead, dy left):
-  ``a_z = y_t'' - dx*theta'' + dy*phi''`` (pitch positive nose down, roll positive left up);
-  noise, bias and ADC apply to ``a_z`` only (the rates go through the anti-alias filter alone);
-- axle_accelerometer: axle bounce acceleration (m/s^2);
-- contact_force: every wheel's tyre force (N, compression +), one channel per wheel;
-- odometry: vehicle state sampled (no anti-alias filter: a state, not a vibration signal):
-  ``[x, y_lane, z, roll, pitch, yaw, speed, z_rate, roll_rate, pitch_rate]``; z from static
-  equilibrium on a flat road; noise (if any) on x, y, z only.
+Each sensor is sampled as its kind says (:mod:`vbi_ros.sim.kinds`, the registry of what each
+scenario sensor type measures, in which unit, and how): the clean measurand at the solver rate
+(w positive up, REP 103), then its signal chains. Strain and deflection are the modal sums plus
+the static correction (the exact static influence lines minus the modes' static share, times
+the wheels' loads on the deck; docs/static_correction.md) unless ``solver.static_correction``
+is false. Temperature sensors read :meth:`Simulation.structure_temperature`.
 """
 from __future__ import annotations
 
 import json
-import math
 import threading
 from collections import OrderedDict
 from contextlib import contextmanager
@@ -39,12 +27,10 @@ import numpy as np
 from vbi_ros.errors import ConfigError, VbiError
 from vbi_ros.physics import _kernel
 from vbi_ros.physics.environment import T_REF
-from vbi_ros.sim import _disk_lru, budget, build
+from vbi_ros.sim import _disk_lru, budget, build, kinds
 from vbi_ros.sim import scenario as sc
+from vbi_ros.sim.kinds import ODOM_CHANNELS
 from vbi_ros.sim.sensors import SignalChain, process_chains, sensor_seed
-
-ODOM_CHANNELS = ("x", "y", "z", "roll", "pitch", "yaw", "speed", "z_rate", "roll_rate",
-                 "pitch_rate")
 
 
 @dataclass
@@ -80,16 +66,6 @@ class SensorInfo:
     vehicle: str | None = None
     wheel_names: tuple[str, ...] = ()
     noise_variance: np.ndarray | None = None   # (dims,) (unit^2)
-
-
-def _dot_rows(a: np.ndarray, v: np.ndarray) -> np.ndarray:
-    """``a @ v`` for (k, n) rows, summed in a fixed order so that every row's result is the
-    same bit for bit whatever k is (BLAS picks different kernels for k = 1 and k > 1, which
-    would make the output depend on how a run is chunked)."""
-    out = np.zeros(a.shape[0])
-    for i in np.flatnonzero(v):
-        out += a[:, i] * v[i]
-    return out
 
 
 @contextmanager
@@ -172,8 +148,6 @@ _MODES = _disk_lru.DiskBacked(_Lru(8), "modes", _disk_lru.encode_modes,
 _STATIC = _disk_lru.DiskBacked(_Lru(8), "static", _disk_lru.encode_static,
                                _disk_lru.decode_static)   # and on disk
 
-#: bridge sensor types the static correction applies to, and the response each measures
-STATIC_KINDS = {"displacement": "deflection", "strain_gauge": "curvature"}
 
 
 def _modes_key(scn: sc.Scenario) -> str:
@@ -270,7 +244,7 @@ class _Rows:
         return self._corr
 
     def dot(self, field: str, v: np.ndarray) -> np.ndarray:
-        """``_dot_rows(self.<field>, v)`` (same bits), from a contiguous transposed copy of
+        """``kinds.dot_rows(self.<field>, v)`` (same bits), from a contiguous transposed copy of
         the field made once for all the bridge sensors reading it."""
         aT = self._transposed.get(field)
         if aT is None:
@@ -354,6 +328,7 @@ class Simulation:
         self._pending0 = True  # step 0 (initial state) not yet sampled
 
     def _build_sensors(self) -> None:
+        """Every scenario sensor sampled as its kind says (:mod:`vbi_ros.sim.kinds`)."""
         scn = self.scenario
         L = self.beam.length
         self._static = None
@@ -361,148 +336,39 @@ class Simulation:
         if scn.solver.static_correction:
             points: list = []
             for s in scn.sensors:
-                kind = STATIC_KINDS.get(s.type)
-                if kind is not None and 0.0 <= s.x <= L:
-                    pt = [float(s.x), kind]
+                response = kinds.kind(s.type).static_response
+                if response is not None and 0.0 <= s.x <= L:
+                    pt = [float(s.x), response]
                     if pt not in points:
                         points.append(pt)
                     self._static_col[s.id] = points.index(pt)
             if points:
                 self._static = _static_table(scn, self.beam, self.modes, points)
-        veh = {v.id: (i, r.model) for i, (v, r) in enumerate(zip(scn.vehicles, self.runs))}
+        veh = {v.id: (i, r.model, v) for i, (v, r) in enumerate(zip(scn.vehicles, self.runs))}
         self.sensors: list[SensorInfo] = []
         self._chains: dict[str, list[SignalChain]] = {}
         self._eval: dict[str, object] = {}
         rate = 1.0 / self.dt
         for s in scn.sensors:
-            seed = sensor_seed(self.seed, s.id)
-            noise = {} if s.noise is None else (
-                {"noise_density": s.noise.density} if s.noise.density is not None
-                else {"noise_rms": s.noise.rms or 0.0})
-            adc = {} if s.adc is None else {"adc_range": (s.adc.min, s.adc.max),
-                                            "adc_bits": s.adc.bits}
-            wheel_names: tuple[str, ...] = ()
+            k = kinds.kind(s.type)
             vehicle = getattr(s, "vehicle", None)
-            if s.type in ("accelerometer", "strain_gauge", "displacement"):
-                if not 0.0 <= s.x <= L:
-                    raise ValueError(f"sensor {s.id}: x = {s.x:g} m outside [0, {L:g}] m")
-                dims, channels = 1, ("value",)
-                chains = [SignalChain(rate, s.rate, 1, bias=s.bias, antialias=s.anti_alias,
-                                      seed=seed, **noise, **adc)]
-                self._eval[s.id] = self._bridge_eval(s)
-            else:
-                iv, model = veh[vehicle]
-                if s.type == "body_accelerometer":
-                    dims, channels = 3, ("a_z", "roll_rate", "pitch_rate")
-                    chains = [SignalChain(rate, s.rate, 1, bias=s.bias, antialias=s.anti_alias,
-                                          seed=seed, **noise, **adc),
-                              SignalChain(rate, s.rate, 2, antialias=s.anti_alias, seed=seed)]
-                    self._eval[s.id] = self._body_eval(iv, model, s.dx, s.dy)
-                elif s.type == "axle_accelerometer":
-                    dims, channels = 1, ("a_z",)
-                    chains = [SignalChain(rate, s.rate, 1, bias=s.bias, antialias=s.anti_alias,
-                                          seed=seed, **noise, **adc)]
-                    self._eval[s.id] = self._axle_eval(iv, model, s.axle)
-                elif s.type == "contact_force":
-                    wheel_names = tuple(w.name for w in model.wheels)
-                    dims, channels = len(wheel_names), wheel_names
-                    chains = [SignalChain(rate, s.rate, dims, bias=s.bias, antialias=s.anti_alias,
-                                          seed=seed, **noise, **adc)]
-                    self._eval[s.id] = lambda rows, iv=iv: rows.vehicles[iv].contact_force
-                elif s.type == "odometry":
-                    dims, channels = len(ODOM_CHANNELS), ODOM_CHANNELS
-                    rms = 0.0 if s.noise is None else float(
-                        s.noise.rms if s.noise.rms is not None
-                        else s.noise.density * math.sqrt(s.rate / 2))
-                    chains = [SignalChain(rate, s.rate, dims, noise_rms=[rms] * 3 + [0.0] * 7,
-                                          bias=[s.bias] * 3 + [0.0] * 7, antialias=False,
-                                          seed=seed)]
-                    self._eval[s.id] = self._odom_eval(iv, model, scn.vehicles[iv])
-                else:  # pragma: no cover - the scenario schema admits no other type
-                    raise ValueError(f"sensor {s.id}: unknown type {s.type!r}")
+            if k.mount == kinds.BRIDGE and not 0.0 <= s.x <= L:
+                raise ValueError(f"sensor {s.id}: x = {s.x:g} m outside [0, {L:g}] m")
+            col = self._static_col.get(s.id)
+            site = kinds.Site(self, rate, sensor_seed(self.seed, s.id),
+                              static=None if col is None else (self._static, col),
+                              vehicle=veh[vehicle] if k.mount == kinds.VEHICLE else None)
+            sampling = k.sample(site, s)
+            chains = list(sampling.chains)
+            self._eval[s.id] = sampling.evaluate
             var = np.concatenate([np.asarray(c.noise_rms, float) ** 2 for c in chains])
             self.sensors.append(SensorInfo(
-                id=s.id, type=s.type, spec=s, dims=dims, channels=channels,
-                decimation=chains[0].decimation, rate=float(s.rate), vehicle=vehicle,
-                wheel_names=wheel_names, noise_variance=var))
+                id=s.id, type=s.type, spec=s, dims=sum(c.dims for c in chains),
+                channels=sampling.channels, decimation=chains[0].decimation,
+                rate=float(s.rate), vehicle=vehicle,
+                wheel_names=sampling.channels if k.channels is None else (),
+                noise_variance=var))
             self._chains[s.id] = chains
-
-    def _bridge_eval(self, s):
-        """Clean measurand of a bridge sensor: modal superposition, plus the static
-        correction for strain and deflection when ``solver.static_correction``."""
-        x = np.array([float(s.x)])
-        if s.type == "accelerometer":
-            phi = self.modes.shape(x, 0)[:, 0]
-            return lambda rows: rows.dot("qdd", phi)[:, None]
-        if s.type == "displacement":
-            coef = self.modes.shape(x, 0)[:, 0]
-        else:
-            c = float(np.asarray(self.beam.c_bottom(x)).reshape(-1)[0])
-            coef = self.modes.shape(x, 2)[:, 0] * c
-        col = self._static_col.get(s.id)
-        if col is None:
-            return lambda rows: rows.dot("q", coef)[:, None]
-        tab = self._static
-        return lambda rows: (rows.dot("q", coef) + rows.correction(tab)[:, col])[:, None]
-
-    @staticmethod
-    def _dof(model, *names):
-        for n in names:
-            if n in model.dof_names:
-                return model.dof_names.index(n)
-        return None
-
-    def _body_eval(self, iv, model, dx, dy):
-        ib = self._dof(model, "body_bounce")
-        ip = self._dof(model, "body_pitch")
-        ir = self._dof(model, "body_roll")
-        a = np.zeros(model.ndof)
-        a[ib] = 1.0
-        if ip is not None:
-            a[ip] = -float(dx)
-        if ir is not None:
-            a[ir] = float(dy)
-        rates = np.zeros((model.ndof, 2))
-        if ir is not None:
-            rates[ir, 0] = 1.0
-        if ip is not None:
-            rates[ip, 1] = 1.0
-        return lambda rows: np.column_stack([_dot_rows(rows.vehicles[iv].ydd, a),
-                                             _dot_rows(rows.vehicles[iv].yd, rates[:, 0]),
-                                             _dot_rows(rows.vehicles[iv].yd, rates[:, 1])])
-
-    def _axle_eval(self, iv, model, axle):
-        names = {0: ("front_axle_bounce", "axle_bounce"), 1: ("rear_axle_bounce",)}[axle]
-        i = self._dof(model, *names)
-        if i is None:
-            raise ValueError(f"vehicle {self.vehicle_ids[iv]} has no axle {axle} DOF")
-        return lambda rows: rows.vehicles[iv].ydd[:, i:i + 1]
-
-    def _odom_eval(self, iv, model, vspec):
-        ib = self._dof(model, "body_bounce")
-        ip, ir = self._dof(model, "body_pitch"), self._dof(model, "body_roll")
-        z0 = model.static_state(None)[ib] if ib is not None else 0.0
-        yaw = 0.0 if vspec.direction == 1 else math.pi
-        lane, speed = float(vspec.lane_offset), float(vspec.speed)
-
-        def ev(rows):
-            vh = rows.vehicles[iv]
-            n = len(rows.t)
-            out = np.zeros((n, len(ODOM_CHANNELS)))
-            out[:, 0] = vh.x
-            out[:, 1] = lane
-            out[:, 5] = yaw
-            out[:, 6] = np.where(vh.active, speed, 0.0)
-            if ib is not None:
-                out[:, 2] = vh.y[:, ib] - z0
-                out[:, 7] = vh.yd[:, ib]
-            if ir is not None:
-                out[:, 3], out[:, 8] = vh.y[:, ir], vh.yd[:, ir]
-            if ip is not None:
-                out[:, 4], out[:, 9] = vh.y[:, ip], vh.yd[:, ip]
-            return out
-
-        return ev
 
     # -- state -----------------------------------------------------------------------
     @property
