@@ -54,13 +54,15 @@ def _fill(msg, enc, stamp_ns, fields, i, vec_names):
                 sub = getattr(sub, part)
             for comp, v in zip("xyzw"[:k], row):
                 setattr(sub, comp, float(v))
+        elif k == 1:   # a float64 field (sensor_msgs/Temperature)
+            _set(msg, g, float(row[0]))
         else:
             _set(msg, g, np.array(row, dtype=float))
 
 
 def _vector_groups(msgtype, enc):
     # groups that are messages with x/y/z(/w) members, not float64[k] arrays
-    return {g for g in enc.groups if not g.endswith("covariance")}
+    return {g for g, k in enc.groups.items() if not g.endswith("covariance") and k > 1}
 
 
 @pytest.mark.parametrize("msgtype", sorted(LAYOUTS))

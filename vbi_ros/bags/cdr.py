@@ -172,6 +172,8 @@ class FixedEncoder:
             group, index = self._resolve(path)
             arr = np.asarray(value, dtype=float)
             if index is None:
+                if self.groups[group] == 1 and arr.ndim == 2 and arr.shape[1] == 1:
+                    arr = arr[:, 0]      # a scalar field given as (N, 1), as decode gives it
                 rec[group] = arr
             else:
                 rec[group][:, index] = arr
@@ -221,9 +223,12 @@ class FixedEncoder:
         return out
 
     def component(self, decoded: dict, path: str) -> np.ndarray:
-        """One field (``'linear_acceleration.z'``, ``'pose.covariance[0]'``) of decoded data."""
+        """One field (``'linear_acceleration.z'``, ``'pose.covariance[0]'``,
+        ``'temperature'``) of decoded data."""
         group, index = self._resolve(path)
-        return decoded[group] if index is None else decoded[group][:, index]
+        if index is None:   # a scalar field (float64 temperature) as (N,), a group as (N, k)
+            return decoded[group][:, 0] if self.groups[group] == 1 else decoded[group]
+        return decoded[group][:, index]
 
 
 def _unmangle(key: str) -> str:

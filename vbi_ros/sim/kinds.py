@@ -93,6 +93,8 @@ class SensorKind:
             for the output-size estimate (``sim/budget.py``).
         check: ``check(spec, vehicle) -> (field, message) | None``: can this vehicle
             (scenario model) carry the sensor? (vehicle kinds).
+        zero_on_rigid_support: reads exactly zero on a pinned or fixed support (a scenario
+            warning).
     """
 
     type: str
@@ -107,6 +109,7 @@ class SensorKind:
     color: str = ""
     message_bytes: int = 400
     check: Callable[[Any, Any], tuple[str, str] | None] | None = None
+    zero_on_rigid_support: bool = False
 
 
 # ---------------------------------------------------------------------------------------------
@@ -295,7 +298,7 @@ def register(k: SensorKind) -> SensorKind:
 register(SensorKind(
     "accelerometer", BRIDGE, "vertical deck acceleration w_tt(x), m/s^2 (z up, gravity "
     "excluded; modal)", "deck acceleration", "m/s^2", ("value",), _sample_accelerometer,
-    color="#56B4E9", message_bytes=380))
+    color="#56B4E9", message_bytes=380, zero_on_rigid_support=True))
 register(SensorKind(
     "strain_gauge", BRIDGE, "bottom-fibre strain +c_bottom(x) w_xx(x), m/m (tension +: with "
     "w up, sagging has w_xx > 0 and stretches the bottom fibre)", "bottom-fibre strain", "m/m",
@@ -303,7 +306,8 @@ register(SensorKind(
     message_bytes=110))
 register(SensorKind(
     "displacement", BRIDGE, "deck deflection w(x), m (up +)", "deflection", "m", ("value",),
-    _sample_displacement, static_response="deflection", color="#CC79A7", message_bytes=110))
+    _sample_displacement, static_response="deflection", color="#CC79A7", message_bytes=110,
+    zero_on_rigid_support=True))
 register(SensorKind(
     "temperature", BRIDGE, "structure temperature at x, deg C (Simulation."
     "structure_temperature)", "structure temperature", "degC", ("value",),

@@ -773,6 +773,13 @@ class DisplacementSensor(_BridgeSensor):
     unit: typing.ClassVar[str] = "m"
 
 
+class TemperatureSensor(_BridgeSensor):
+    """Structure temperature at x, deg C (the simulation's structure temperature)."""
+
+    type: Literal["temperature"] = Field(description="Sensor kind.")
+    unit: typing.ClassVar[str] = "degC"
+
+
 class _VehicleSensor(_SensorBase):
     vehicle: Id = Field(description="Id of the vehicle carrying the sensor.")
 
@@ -810,10 +817,10 @@ class Odometry(_VehicleSensor):
     unit: typing.ClassVar[str] = "m, m/s, rad"
 
 
-Sensor = Annotated[Union[Accelerometer, StrainGauge, DisplacementSensor, BodyAccelerometer,
-                         AxleAccelerometer, ContactForce, Odometry],
+Sensor = Annotated[Union[Accelerometer, StrainGauge, DisplacementSensor, TemperatureSensor,
+                         BodyAccelerometer, AxleAccelerometer, ContactForce, Odometry],
                    Field(discriminator="type")]
-BRIDGE_SENSORS = (Accelerometer, StrainGauge, DisplacementSensor)
+BRIDGE_SENSORS = (Accelerometer, StrainGauge, DisplacementSensor, TemperatureSensor)
 
 
 # ---------------------------------------------------------------------------------------------
