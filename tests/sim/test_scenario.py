@@ -11,6 +11,7 @@ from scipy.integrate import quad
 from scipy.optimize import brentq
 
 from vbi_ros.errors import ConfigError
+from vbi_ros.sim import kinds
 from vbi_ros.sim import scenario as sc
 from vbi_ros.sim.scenario import (
     Scenario,
@@ -125,8 +126,8 @@ def test_piece_masses_against_quadrature():
 
 def test_default_layout():
     s = load_scenario("default")
-    bridge = [x for x in s.sensors if isinstance(x, sc.BRIDGE_SENSORS)]
-    vehicle = [x for x in s.sensors if not isinstance(x, sc.BRIDGE_SENSORS)]
+    bridge = [x for x in s.sensors if kinds.is_bridge(x.type)]
+    vehicle = [x for x in s.sensors if not kinds.is_bridge(x.type)]
     assert len(bridge) == 12 and {x.rate for x in bridge} == {200.0}
     assert {x.type for x in bridge} == {"accelerometer", "strain_gauge", "displacement"}
     assert {x.rate for x in vehicle} == {100.0}
