@@ -136,3 +136,20 @@ def test_an_unknown_type_is_named_with_the_known_ones():
         bindings.binding("inclinometer")
     with pytest.raises(ValueError, match="registered already"):
         kinds.register(kinds.KINDS["accelerometer"])
+
+
+@pytest.mark.parametrize("module", ["vbi_ros.bags.bindings", "vbi_ros.sim.scenario"])
+def test_a_kind_without_its_binding_or_scenario_model_fails_at_import(module):
+    """Register an 'inclinometer' kind only: importing the bindings (or the scenario models)
+    then fails, naming what is missing."""
+    import subprocess
+    import sys
+    code = ("import dataclasses\nfrom vbi_ros.sim import kinds\n"
+            "kinds.register(dataclasses.replace(kinds.KINDS['accelerometer'], "
+            "type='inclinometer'))\n"
+            f"import {module}\n")
+    res = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         timeout=120)
+    assert res.returncode != 0
+    last = res.stderr.strip().splitlines()[-1]
+    assert last.startswith("RuntimeError") and "inclinometer" in last, res.stderr

@@ -183,6 +183,13 @@ BINDINGS: dict[str, Binding] = {b.kind: b for b in (
 )}
 
 
+_unbound = [t for t in kinds.KINDS if t not in BINDINGS]
+if _unbound or len(BINDINGS) != len(kinds.KINDS):   # a kind added without its binding
+    raise RuntimeError(f"bags/bindings.py: sensor kinds without a binding: {_unbound}; "
+                       f"bindings without a kind: {sorted(set(BINDINGS) - set(kinds.KINDS))} "
+                       "(docs/DESIGN.md, 'Adding a sensor kind')")
+
+
 def binding(sensor_type: str) -> Binding:
     """The binding of a scenario sensor type; ValueError naming the known ones."""
     try:

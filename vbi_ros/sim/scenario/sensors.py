@@ -3,10 +3,12 @@ kind of :mod:`vbi_ros.sim.kinds`: what each measures, its unit and label live th
 from __future__ import annotations
 
 import math
+import typing
 from typing import Annotated, Literal, Union
 
 from pydantic import Field, model_validator
 
+from vbi_ros.sim import kinds
 from vbi_ros.sim.scenario.fields import Float, Id, Int, NonNegFloat, _Model
 
 
@@ -130,3 +132,15 @@ class Odometry(_VehicleSensor):
 Sensor = Annotated[Union[Accelerometer, StrainGauge, DisplacementSensor, TemperatureSensor,
                          BodyAccelerometer, AxleAccelerometer, ContactForce, Odometry],
                    Field(discriminator="type")]
+
+
+def _model_types() -> list[str]:
+    """The ``type`` of every model of :data:`Sensor`, in union order."""
+    return [typing.get_args(m.model_fields["type"].annotation)[0]
+            for m in typing.get_args(typing.get_args(Sensor)[0])]
+
+
+if _model_types() != list(kinds.KINDS):   # a scenario model added without its kind, or so
+    raise RuntimeError(f"sim/scenario/sensors.py: the Sensor union's types {_model_types()} "
+                       f"are not the sensor kinds {list(kinds.KINDS)} of sim/kinds.py, in that "
+                       "order (docs/DESIGN.md, 'Adding a sensor kind')")
