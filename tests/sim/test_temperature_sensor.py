@@ -113,3 +113,17 @@ def test_a_temperature_sensor_outside_the_bridge_is_one_located_error():
     with pytest.raises(sc.ScenarioError, match=r"sensors\[0\]\.x: 1000 m is outside the bridge"):
         sc.load_scenario(None, overrides=[
             "sensors=[{type: temperature, id: T1, x: 1000, rate: 1}]"])
+
+
+def test_the_3d_view_draws_it_as_a_bridge_sensor_in_its_kinds_colour():
+    from vbi_ros.bags.markers import _rgba, marker_specs
+    from vbi_ros.sim import kinds
+    from vbi_ros.sim.scene import SceneBuilder
+    scene = SceneBuilder(_sim(), scale=100.0).current()
+    assert scene.sensor_ids == ("T1", "A1")
+    (spheres,) = [m for m in marker_specs(scene) if m["ns"] == "sensors"]
+    np.testing.assert_array_equal(spheres["colors"][0],
+                                  np.float32(_rgba(kinds.kind("temperature").color)))
+    np.testing.assert_array_equal(spheres["colors"][1],
+                                  np.float32(_rgba(kinds.kind("accelerometer").color)))
+    np.testing.assert_allclose(spheres["points"][0][:2], [12.5, 0.0])

@@ -26,7 +26,6 @@ import numpy as np
 
 from vbi_ros.errors import ConfigError, VbiError
 from vbi_ros.physics import _kernel
-from vbi_ros.physics.environment import T_REF
 from vbi_ros.sim import _disk_lru, budget, build, kinds
 from vbi_ros.sim import scenario as sc
 from vbi_ros.sim.kinds import ODOM_CHANNELS
@@ -537,6 +536,8 @@ class Simulation:
         what temperature sensors measure. For now the reference temperature
         :data:`vbi_ros.physics.environment.T_REF` at every time (the scenario has no
         environment model yet; issue 15 makes it the environment's T(t))."""
+        # physics.environment imports scipy.signal: only when a run has a temperature sensor
+        from vbi_ros.physics.environment import T_REF
         t = np.asarray(t, float)
         return np.full(t.shape, T_REF)
 
