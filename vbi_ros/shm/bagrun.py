@@ -106,7 +106,10 @@ def monitor_bag(bag_dir, config: MonitorConfig, sensors=None, temperature_topic:
     t0 = min(float(s.t[0]) for s in series.values())
     t1 = max(float(s.t[-1]) for s in series.values())
     if temp is not None:
-        tv = np.array([m.temperature for m in temp.messages], dtype=float)
+        # sensor_msgs/Temperature has a fixed layout: the reader decodes it in bulk (its
+        # ``temperature`` field); a message the fixed layout cannot hold comes decoded one by one
+        tv = (np.asarray(temp["temperature"], dtype=float) if temp.messages is None
+              else np.array([m.temperature for m in temp.messages], dtype=float))
     edge = t0
     while edge <= t1:
         hi = edge + chunk
