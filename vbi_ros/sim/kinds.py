@@ -139,10 +139,9 @@ def _chain(site: Site, spec, dims: int = 1) -> SignalChain:
 # samplers
 
 
-def _modal(site: Site, spec, deriv: int, scale: float = 1.0) -> np.ndarray:
-    x = np.array([float(spec.x)])
-    coef = site.sim.modes.shape(x, deriv)[:, 0]
-    return coef * scale if scale != 1.0 else coef
+def _modal(site: Site, spec, deriv: int) -> np.ndarray:
+    """The modes' value (0) or curvature (2) at the sensor's x, (n_modes,)."""
+    return site.sim.modes.shape(np.array([float(spec.x)]), deriv)[:, 0]
 
 
 def _with_static(site: Site, coef: np.ndarray) -> Callable:
@@ -160,9 +159,8 @@ def _sample_accelerometer(site: Site, spec) -> Sampling:
 
 def _sample_strain(site: Site, spec) -> Sampling:
     c = float(np.asarray(site.sim.beam.c_bottom(np.array([float(spec.x)]))).reshape(-1)[0])
-    x = np.array([float(spec.x)])
-    coef = site.sim.modes.shape(x, 2)[:, 0] * c
-    return Sampling(_with_static(site, coef), ("value",), (_chain(site, spec),))
+    return Sampling(_with_static(site, _modal(site, spec, 2) * c), ("value",),
+                    (_chain(site, spec),))
 
 
 def _sample_displacement(site: Site, spec) -> Sampling:
