@@ -87,6 +87,19 @@ def test_physics_raises_the_projects_error_for_bad_input():
     assert found == INTERNAL_VALUE_ERRORS   # the list holds no stale entries
 
 
+def test_physics_error_classes_are_input_errors():
+    """An error class of the physics (CrackError, ...) is an InputError: the simulation
+    locates it, the command line reports it as the user's."""
+    import importlib
+    import inspect
+    for path in sorted((ROOT / "vbi_ros" / "physics").glob("*.py")):
+        mod = importlib.import_module(f"vbi_ros.physics.{path.stem}")
+        for name, obj in vars(mod).items():
+            if inspect.isclass(obj) and issubclass(obj, Exception) and \
+                    obj.__module__ == mod.__name__:
+                assert issubclass(obj, InputError), f"{path.name}: {name}"
+
+
 def _cli(capsys, argv):
     capsys.readouterr()
     rc = main(argv)

@@ -17,6 +17,7 @@ from pathlib import Path
 
 import numpy as np
 
+from vbi_ros.bags.bindings import binding
 from vbi_ros.bags.cdr import encode_string
 from vbi_ros.bags.reader import BagData, load
 from vbi_ros.bags.writer import BagWriter
@@ -30,7 +31,8 @@ from vbi_ros.shm.truth import TRUTH_TOPIC
 __all__ = ["ACCEL_KEY", "MonitorRun", "select_sensors", "monitor_bag", "CSV_FIELDS", "write_csv",
            "write_outputs"]
 
-ACCEL_KEY = "bridge_accel"
+#: the contract topic of bridge accelerometers (their kind's binding)
+ACCEL_KEY = binding("accelerometer").topic
 
 
 @dataclass
@@ -107,7 +109,10 @@ def monitor_bag(bag_dir, config: MonitorConfig, sensors=None, temperature_topic:
     t0 = min(float(s.t[0]) for s in series.values())
     t1 = max(float(s.t[-1]) for s in series.values())
     if temp is not None:
-        tv = np.array([m.temperature for m in temp.messages], dtype=float)
+        # sensor_msgs/Temperature has a fixed layout: the reader decodes it in bulk (its
+        # ``temperature`` field); a message the fixed layout cannot hold comes decoded one by one
+        tv = (np.asarray(temp["temperature"], dtype=float) if temp.messages is None
+              else np.array([m.temperature for m in temp.messages], dtype=float))
     edge = t0
     while edge <= t1:
         hi = edge + chunk

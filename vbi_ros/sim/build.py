@@ -19,17 +19,9 @@ __all__ = ["build_piece", "build_beam", "modal_options", "build_vehicle_model", 
 
 
 def build_piece(p) -> pb.Piece:
-    """One scenario piece -> a physics piece."""
-    if isinstance(p, sc.RectangularPiece):
-        return pb.UniformPiece.rectangular(p.length, p.E, p.rho, p.b, p.h)
-    if isinstance(p, sc.DirectPiece):
-        return pb.UniformPiece(p.length, p.EI, p.mass, section_height=p.height,
-                               c_bot=p.c_bottom)
-    if isinstance(p, sc.HaunchPiece):
-        return pb.HaunchPiece(p.length, p.E, p.rho, p.b, p.h_start, p.h_end)
-    if isinstance(p, sc.TabulatedPiece):
-        widths = p.b if isinstance(p.b, list) else [p.b] * len(p.s)
-        return pb.TabulatedPiece(xi=p.s, heights=p.h, widths=widths, E=p.E, rho=p.rho)
+    """One scenario piece -> a physics piece (the piece describes which: ``p.physics()``)."""
+    if isinstance(p, sc.bridge._Piece):
+        return p.physics()
     raise TypeError(f"unknown piece {type(p).__name__}")
 
 
@@ -53,25 +45,10 @@ def modal_options(scn: sc.Scenario) -> dict:
 
 
 def build_vehicle_model(v) -> pv.VehicleModel:
-    """One scenario vehicle -> its physics model."""
-    if isinstance(v, sc.MovingForce):
-        return pv.MovingForce(v.force)
-    if isinstance(v, sc.MovingMass):
-        return pv.MovingMass(v.mass)
-    if isinstance(v, sc.SDOFVehicle):
-        return pv.SprungMass(m_body=v.mass, k_s=v.k, c_s=v.c, m_unsprung=v.axle_mass,
-                             k_tyre=v.k_tyre, c_tyre=v.c_tyre)
-    if isinstance(v, sc.Truck7DOF):
-        return pv.Truck7DOF(
-            m_body=v.body_mass, I_pitch=v.pitch_inertia, I_roll=v.roll_inertia,
-            m_axle_front=v.front_axle_mass, m_axle_rear=v.rear_axle_mass,
-            I_roll_axle_front=v.front_axle_roll_inertia, I_roll_axle_rear=v.rear_axle_roll_inertia,
-            k_susp_front=v.k_susp_front, c_susp_front=v.c_susp_front,
-            k_susp_rear=v.k_susp_rear, c_susp_rear=v.c_susp_rear,
-            k_tyre_front=v.k_tyre_front, k_tyre_rear=v.k_tyre_rear,
-            c_tyre_front=v.c_tyre_front, c_tyre_rear=v.c_tyre_rear,
-            tyre_stiffness_per=v.tyre_stiffness_per, l_front=v.l_front, l_rear=v.l_rear,
-            s_front=v.track_front, s_rear=v.track_rear)
+    """One scenario vehicle -> its physics model (the vehicle describes which:
+    ``v.physics_model()``, with the physics keywords of ``v.PHYSICS_NAMES``)."""
+    if isinstance(v, sc.vehicles._VehicleBase):
+        return v.physics_model()
     raise TypeError(f"unknown vehicle {type(v).__name__}")
 
 

@@ -41,6 +41,7 @@ Bad input raises :class:`ScenarioError` (a :class:`~vbi_ros.errors.ConfigError`)
 """
 from __future__ import annotations
 
+from vbi_ros.physics.vehicles import AXLE_ROLL_FACTOR
 from vbi_ros.sim.scenario.bridge import (
     Bridge,
     Crack,
@@ -92,10 +93,8 @@ from vbi_ros.sim.scenario.numerics import (
 )
 from vbi_ros.sim.scenario.overrides import apply_overrides, parse_override
 from vbi_ros.sim.scenario.road import (
-    ISO8608_MEAN,
-    N0,
+    CLASS_NAMES,
     PAPER_NAME_TO_ISO,
-    PAPER_TABLE1,
     Road,
     RoughRoad,
     SmoothRoad,
@@ -110,7 +109,6 @@ from vbi_ros.sim.scenario.schema import (
 )
 from vbi_ros.sim.scenario.sensors import (
     ADC,
-    BRIDGE_SENSORS,
     Accelerometer,
     AxleAccelerometer,
     BodyAccelerometer,
@@ -120,9 +118,9 @@ from vbi_ros.sim.scenario.sensors import (
     Odometry,
     Sensor,
     StrainGauge,
+    TemperatureSensor,
 )
 from vbi_ros.sim.scenario.vehicles import (
-    AXLE_ROLL_FACTOR,
     MovingForce,
     MovingMass,
     SDOFVehicle,
@@ -132,16 +130,16 @@ from vbi_ros.sim.scenario.vehicles import (
 from vbi_ros.sim.scenario.yaml_io import _parse_yaml, _UniqueKeyLoader
 
 __all__ = [
-    "ADC", "AXLE_ROLL_FACTOR", "BRIDGE_SENSORS", "CRACK_DEPTH_MIN_RATIO", "CRACK_DEPTH_WARN_RATIO",
-    "CRACK_FLEX_MIN_RATIO", "DEFAULT_PRESET", "ISO8608_MEAN", "MAX_DECIMATION", "MAX_DEPTH_RATIO",
-    "MAX_HEIGHT_VARIATION", "MAX_SOLVER_RATE", "N0", "PAPER_NAME_TO_ISO", "PAPER_TABLE1",
+    "ADC", "AXLE_ROLL_FACTOR", "CRACK_DEPTH_MIN_RATIO", "CRACK_DEPTH_WARN_RATIO",
+    "CRACK_FLEX_MIN_RATIO", "DEFAULT_PRESET", "CLASS_NAMES", "MAX_DECIMATION", "MAX_DEPTH_RATIO",
+    "MAX_HEIGHT_VARIATION", "MAX_SOLVER_RATE", "PAPER_NAME_TO_ISO",
     "PERIOD_ERROR_WARN", "POSITION_TOL", "SCHEMA_ID",
     "Accelerometer", "AfterLastVehicle", "AxleAccelerometer", "BodyAccelerometer", "Bridge",
     "ContactForce", "Crack", "Damping", "DirectPiece", "DisplacementSensor", "FEMesh", "Float",
     "HaunchPiece", "Id", "Int", "MovingForce", "MovingMass", "Noise", "NonNegFloat", "NonNegInt",
     "Odometry", "Output", "Piece", "PosFloat", "Ratio", "RectangularPiece", "Road", "RoughRoad",
     "SDOFVehicle", "Scenario", "ScenarioError", "Sensor", "SmoothRoad", "Solver", "StrainGauge",
-    "Support", "TabulatedPiece", "Truck7DOF", "Vehicle",
+    "Support", "TabulatedPiece", "TemperatureSensor", "Truck7DOF", "Vehicle",
     "apply_overrides", "default_schema_path", "dt_warning", "format_errors", "json_schema",
     "json_schema_text", "list_presets", "load_scenario", "newmark_period_error", "parse_override",
     "preset_text", "scenario_from_dict", "scenario_hash", "write_json_schema",

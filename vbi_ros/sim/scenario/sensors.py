@@ -1,4 +1,5 @@
-"""Sensors: noise, ADC, the bridge-mounted and the vehicle-mounted sensor kinds."""
+"""Sensors: noise, ADC, the bridge-mounted and the vehicle-mounted sensor models (one per
+kind of :mod:`vbi_ros.sim.kinds`: what each measures, its unit and label live there)."""
 from __future__ import annotations
 
 import math
@@ -7,6 +8,7 @@ from typing import Annotated, Literal, Union
 
 from pydantic import Field, model_validator
 
+from vbi_ros.sim import kinds
 from vbi_ros.sim.scenario.fields import Float, Id, Int, NonNegFloat, _Model
 
 
@@ -64,7 +66,6 @@ class _SensorBase(_Model):
     adc: ADC | None = Field(default=None, description="ADC clipping/quantisation; null = none.")
     anti_alias: bool = Field(default=True, description=(
         "Low-pass (anti-alias) filter before decimating to rate."))
-    unit: typing.ClassVar[str] = ""
 
 
 class _BridgeSensor(_SensorBase):
@@ -76,21 +77,24 @@ class Accelerometer(_BridgeSensor):
     """Vertical deck acceleration at x, m/s^2 (z up, gravity excluded)."""
 
     type: Literal["accelerometer"] = Field(description="Sensor kind.")
-    unit: typing.ClassVar[str] = "m/s^2"
 
 
 class StrainGauge(_BridgeSensor):
     """Longitudinal bending strain at the bottom fibre at x, m/m (tension +)."""
 
     type: Literal["strain_gauge"] = Field(description="Sensor kind.")
-    unit: typing.ClassVar[str] = "m/m"
 
 
 class DisplacementSensor(_BridgeSensor):
     """Vertical deflection at x, m (up +)."""
 
     type: Literal["displacement"] = Field(description="Sensor kind.")
-    unit: typing.ClassVar[str] = "m"
+
+
+class TemperatureSensor(_BridgeSensor):
+    """Structure temperature at x, deg C (the simulation's structure temperature)."""
+
+    type: Literal["temperature"] = Field(description="Sensor kind.")
 
 
 class _VehicleSensor(_SensorBase):
@@ -104,7 +108,6 @@ class BodyAccelerometer(_VehicleSensor):
     type: Literal["body_accelerometer"] = Field(description="Sensor kind.")
     dx: Float = Field(default=0.0, description="Point ahead of the body centre (travel dir.), m.")
     dy: Float = Field(default=0.0, description="Point left of the body centre, m.")
-    unit: typing.ClassVar[str] = "m/s^2"
 
 
 class AxleAccelerometer(_VehicleSensor):
@@ -112,14 +115,12 @@ class AxleAccelerometer(_VehicleSensor):
 
     type: Literal["axle_accelerometer"] = Field(description="Sensor kind.")
     axle: Int = Field(ge=0, description="Axle index: 0 front, 1 rear.")
-    unit: typing.ClassVar[str] = "m/s^2"
 
 
 class ContactForce(_VehicleSensor):
     """Tyre contact forces of every wheel of the vehicle, N (compression +)."""
 
     type: Literal["contact_force"] = Field(description="Sensor kind.")
-    unit: typing.ClassVar[str] = "N"
 
 
 class Odometry(_VehicleSensor):
@@ -127,10 +128,22 @@ class Odometry(_VehicleSensor):
     that channel's SI unit: m, m/s, rad, rad/s)."""
 
     type: Literal["odometry"] = Field(description="Sensor kind.")
-    unit: typing.ClassVar[str] = "m, m/s, rad"
 
 
-Sensor = Annotated[Union[Accelerometer, StrainGauge, DisplacementSensor, BodyAccelerometer,
-                         AxleAccelerometer, ContactForce, Odometry],
+#: every sensor model, discriminated by ``type``; each type is a kind of
+#: :mod:`vbi_ros.sim.kinds` (what it measures, its mount, unit, how it samples the run)
+Sensor = Annotated[Union[Accelerometer, StrainGauge, DisplacementSensor, TemperatureSensor,
+                         BodyAccelerometer, AxleAccelerometer, ContactForce, Odometry],
                    Field(discriminator="type")]
-BRIDGE_SENSORS = (Accelerometer, StrainGauge, DisplacementSensor)
+
+
+def _model_types() -> list[str]:
+    """The ``type`` of every model of :data:`Sensor`, in union order."""
+    return [typing.get_args(m.model_fields["type"].annotation)[0]
+            for m in typing.get_args(typing.get_args(Sensor)[0])]
+
+
+if _model_types() != list(kinds.KINDS):   # a scenario model added without its kind, or so
+    raise RuntimeError(f"sim/scenario/sensors.py: the Sensor union's types {_model_types()} "
+                       f"are not the sensor kinds {list(kinds.KINDS)} of sim/kinds.py, in that "
+                       "order (docs/DESIGN.md, 'Adding a sensor kind')")
