@@ -206,7 +206,7 @@ def read_values(data, sensor: dict, spec: dict | None = None):
     ``sensor``: its ground-truth entry (``id``, ``type``, ``vehicle``, ``channels``);
     ``spec``: its resolved scenario entry (an axle accelerometer's ``axle``). A type
     without a binding (a newer writer's) gives None."""
-    b = BINDINGS.get(sensor.get("type"))
+    b = BINDINGS.get(str(sensor.get("type")))
     if b is None:
         return None
     topic = load_contract().topics[b.topic]

@@ -92,6 +92,7 @@ class StreamEncoder:
         return out
 
     def _payloads(self, s: Stream, st, m) -> np.ndarray:
+        assert s.binding is not None and s.spec is not None   # a sensor stream has both
         return s.encoder.encode(st, **s.binding.values(s.spec, m, s.wheel_index))
 
     def encode_merged(self, batch):

@@ -23,7 +23,7 @@ spring, used for rigid contacts of moving forces/masses) or zero coefficients dr
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, Literal
 
 import numpy as np
 
@@ -217,7 +217,7 @@ class Truck7DOFParams:
     k_tyre_rear: float = 4735000.0       # N/m
     c_tyre_front: float = 0.0            # N s/m per tyre
     c_tyre_rear: float = 0.0             # N s/m per tyre
-    tyre_stiffness_per: str = "axle"     # "axle" | "wheel"
+    tyre_stiffness_per: Literal["axle", "wheel"] = "axle"
     l_front: float = 3.73                # m, front axle ahead of the body centre
     l_rear: float = 1.12                 # m, rear axle behind it
     s_front: float = 2.40                # m, front track

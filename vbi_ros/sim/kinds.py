@@ -60,6 +60,12 @@ class Site:
     static: tuple | None = None
     vehicle: tuple | None = None
 
+    @property
+    def carrier(self) -> tuple:
+        """``vehicle``, for a vehicle sensor (whose site always has one)."""
+        assert self.vehicle is not None, "a vehicle sensor's site names its vehicle"
+        return self.vehicle
+
 
 @dataclass(frozen=True)
 class Sampling:
@@ -182,7 +188,7 @@ def _dof(model, *names) -> int | None:
 
 
 def _sample_body(site: Site, spec) -> Sampling:
-    iv, model, _ = site.vehicle
+    iv, model, _ = site.carrier
     ib, ip, ir = (_dof(model, n) for n in ("body_bounce", "body_pitch", "body_roll"))
     a = np.zeros(model.ndof)
     a[ib] = 1.0
@@ -209,7 +215,7 @@ def _sample_body(site: Site, spec) -> Sampling:
 
 
 def _sample_axle(site: Site, spec) -> Sampling:
-    iv, model, vspec = site.vehicle
+    iv, model, vspec = site.carrier
     names = {0: ("front_axle_bounce", "axle_bounce"), 1: ("rear_axle_bounce",)}[spec.axle]
     i = _dof(model, *names)
     if i is None:
@@ -219,14 +225,14 @@ def _sample_axle(site: Site, spec) -> Sampling:
 
 
 def _sample_contact(site: Site, spec) -> Sampling:
-    iv, model, _ = site.vehicle
+    iv, model, _ = site.carrier
     wheels = tuple(w.name for w in model.wheels)
     return Sampling(lambda rows: rows.vehicles[iv].contact_force, wheels,
                     (_chain(site, spec, len(wheels)),))
 
 
 def _sample_odometry(site: Site, spec) -> Sampling:
-    iv, model, vspec = site.vehicle
+    iv, model, vspec = site.carrier
     ib = _dof(model, "body_bounce")
     ip, ir = _dof(model, "body_pitch"), _dof(model, "body_roll")
     z0 = model.static_state(None)[ib] if ib is not None else 0.0

@@ -30,6 +30,7 @@ from vbi_ros.physics import _kernel
 from vbi_ros.sim import _disk_lru, budget, build, kinds
 from vbi_ros.sim import scenario as sc
 from vbi_ros.sim.kinds import ODOM_CHANNELS
+from vbi_ros.sim.scenario.sensors import BridgeSensor
 from vbi_ros.sim.sensors import SignalChain, process_chains, sensor_seed
 
 
@@ -329,7 +330,7 @@ class Simulation:
             points: list = []
             for s in scn.sensors:
                 response = kinds.kind(s.type).static_response
-                if response is not None and 0.0 <= s.x <= L:
+                if response is not None and isinstance(s, BridgeSensor) and 0.0 <= s.x <= L:
                     pt = [float(s.x), response]
                     if pt not in points:
                         points.append(pt)
@@ -344,12 +345,13 @@ class Simulation:
         for s in scn.sensors:
             k = kinds.kind(s.type)
             vehicle = getattr(s, "vehicle", None)
-            if k.mount == kinds.BRIDGE and not 0.0 <= s.x <= L:
+            if k.mount == kinds.BRIDGE and isinstance(s, BridgeSensor) and not 0.0 <= s.x <= L:
                 raise InputError(f"sensor {s.id}: x = {s.x:g} m outside [0, {L:g}] m")
             col = self._static_col.get(s.id)
             site = kinds.Site(self, rate, sensor_seed(self.seed, s.id),
                               static=None if col is None else (self._static, col),
-                              vehicle=veh[vehicle] if k.mount == kinds.VEHICLE else None)
+                              vehicle=veh[vehicle] if k.mount == kinds.VEHICLE and
+                              vehicle is not None else None)
             sampling = k.sample(site, s)
             chains = list(sampling.chains)
             self._eval[s.id] = sampling.evaluate

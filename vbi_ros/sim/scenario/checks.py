@@ -14,6 +14,7 @@ from vbi_ros.sim import kinds
 from vbi_ros.sim.scenario.bridge import HaunchPiece, RectangularPiece, TabulatedPiece
 from vbi_ros.sim.scenario.fields import POSITION_TOL
 from vbi_ros.sim.scenario.run import AfterLastVehicle
+from vbi_ros.sim.scenario.sensors import BridgeSensor, VehicleSensor
 
 if TYPE_CHECKING:
     from vbi_ros.sim.scenario.model import Scenario
@@ -202,10 +203,12 @@ def _sensors(scn: Scenario, errs: list[InitErrorDetails], rate: float) -> None:
                                   f">= {rate / MAX_DECIMATION:g} Hz", s.rate))
         kind = kinds.kind(s.type)
         if kind.mount == kinds.BRIDGE:
+            assert isinstance(s, BridgeSensor)   # the kind's mount is its model's
             if not -tol <= s.x <= L + tol:
                 errs.append(_semantic(loc + ("x",), f"{s.x:g} m is outside the bridge "
                                       f"(0 <= x <= {L:g} m)", s.x))
         else:
+            assert isinstance(s, VehicleSensor)
             v = vmap.get(s.vehicle)
             if v is None:
                 errs.append(_semantic(loc + ("vehicle",), f"no vehicle with id {s.vehicle!r} "
@@ -238,7 +241,7 @@ def warnings(scn: Scenario) -> list[str]:
         if not sn.anti_alias and scn.decimation(sn) > 1:
             out.append(f"sensors[{i}].anti_alias: off while decimating {scn.decimation(sn)}:1 "
                        "(content above rate/2 aliases)")
-        if kinds.kind(sn.type).zero_on_rigid_support and any(
+        if kinds.kind(sn.type).zero_on_rigid_support and isinstance(sn, BridgeSensor) and any(
                 abs(sn.x - x) <= POSITION_TOL for x in rigid):
             out.append(f"sensors[{i}].x: {sn.x:g} m is on a rigid support (reads zero)")
     if scn.vehicles and not isinstance(s.duration, AfterLastVehicle):

@@ -76,6 +76,7 @@ class RoughRoad(_Model):
         n0 = pr.CONVENTIONS[self.convention]
         if self.phi_n0 is not None:
             return self.phi_n0, n0
+        assert self.class_ is not None   # exactly one of class, phi_n0 (checked on load)
         return pr.class_gd(self.class_, self.convention, self.class_value), n0
 
 

@@ -130,6 +130,11 @@ class Odometry(_VehicleSensor):
     type: Literal["odometry"] = Field(description="Sensor kind.")
 
 
+#: the mounts' base models, to narrow a :data:`Sensor` (a bridge sensor has ``x``, a
+#: vehicle sensor ``vehicle``); which kind has which mount: :mod:`vbi_ros.sim.kinds`
+BridgeSensor = _BridgeSensor
+VehicleSensor = _VehicleSensor
+
 #: every sensor model, discriminated by ``type``; each type is a kind of
 #: :mod:`vbi_ros.sim.kinds` (what it measures, its mount, unit, how it samples the run)
 Sensor = Annotated[Union[Accelerometer, StrainGauge, DisplacementSensor, TemperatureSensor,
