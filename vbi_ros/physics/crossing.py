@@ -11,6 +11,8 @@ from __future__ import annotations
 
 import numpy as np
 
+__all__ = ["x_ref", "start_time", "exit_time"]
+
 
 def x_ref(t, length: float, speed: float, entry_time: float, direction: int, lead: float):
     """Reference-point position (m) at time(s) ``t`` (s) on a deck of ``length`` m."""

@@ -13,6 +13,8 @@ import numpy as np
 
 from vbi_ros.errors import InputError
 
+__all__ = ["amplification_matrix", "period_error", "unconditionally_stable", "critical_omega_dt"]
+
 
 def amplification_matrix(omega_dt: float, beta: float = 0.25, gamma: float = 0.5) -> np.ndarray:
     """The 2x2 matrix taking the state (u, dt*v) over one undamped Newmark step."""

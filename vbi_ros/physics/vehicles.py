@@ -29,8 +29,11 @@ import numpy as np
 
 from vbi_ros.errors import InputError
 
-__all__ = ["G", "TRACKS", "Wheel", "VehicleModel", "MovingForce", "MovingMass", "SprungMass",
-           "Truck7DOF", "PAPER_EX2_SPEED", "PAPER_EX3_SPEED", "paper_ex2_sdof"]
+__all__ = ["G", "TRACKS", "Wheel", "VehicleModel", "SprungMassParams", "Truck7DOFParams",
+           "SPRUNG_MASS_DEFAULTS", "TRUCK7DOF_DEFAULTS", "AXLE_ROLL_FACTOR", "axle_roll_inertia",
+           "MovingForce", "MovingMass", "SprungMass", "Truck7DOF", "PAPER_EX2_SPEED",
+           "PAPER_EX3_SPEED", "paper_ex2_sdof"]
+
 
 #: standard gravity, m/s^2 (acts along -z)
 G = 9.80665
