@@ -1,7 +1,9 @@
 """Turn a validated :class:`~vbi_ros.sim.scenario.Scenario` into physics objects.
 
 One function per part (beam, vehicles, road, solver), so each mapping is read and tested on
-its own. Scenario field names are the user's vocabulary; the physics constructors keep theirs.
+its own. Scenario field names are the user's vocabulary; the physics constructors keep theirs:
+a piece and a vehicle say which physics object they describe (``physics()``,
+``physics_model()``, the field -> keyword table ``PHYSICS_NAMES``), the rest is mapped here.
 """
 from __future__ import annotations
 
