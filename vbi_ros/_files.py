@@ -25,18 +25,21 @@ def _kind(mode: int) -> str:
 
 
 def open_regular(path, error: type[Exception], max_bytes: int | None = None,
-                 what: str = "file"):
-    """A binary file object of the regular file ``path`` (size <= ``max_bytes`` if given).
+                 what: str = "file", *, follow_symlinks: bool = True):
+    """A binary file object of the regular file ``path`` (size <= ``max_bytes`` if given;
+    ``follow_symlinks=False``: a symlink is refused too).
 
     Raises ``FileNotFoundError`` if nothing is there (callers word that themselves), else
     ``error`` for anything that is not a readable regular file within the limit."""
     flags = os.O_RDONLY | getattr(os, "O_NONBLOCK", 0) | getattr(os, "O_NOCTTY", 0) \
-        | getattr(os, "O_CLOEXEC", 0)
+        | getattr(os, "O_CLOEXEC", 0) | (0 if follow_symlinks else os.O_NOFOLLOW)
     try:
         fd = os.open(path, flags)
     except FileNotFoundError:
         raise
     except OSError as exc:
+        if exc.errno == errno.ELOOP and not follow_symlinks:
+            raise error(f"{path}: a symbolic link, not a regular {what}") from None
         if exc.errno == errno.ENAMETOOLONG:
             raise error(f"{what} name too long ({len(os.fsencode(path))} bytes): "
                         f"{str(path)[:80]}...") from None

@@ -427,3 +427,24 @@ def test_bag_info_reports_the_recovery(tmp_path):
     recover(src)
     text = format_info(src)
     assert "Recovered:         b_0.mcap: rebuilt" in text and "1 bad chunk(s)" in text
+
+
+def test_fifo_and_symlink_files_are_refused_without_blocking(tmp_path):
+    """bag recover reads its files through bags/files.py: a FIFO named like a bag file is
+    refused at once (a plain open would block forever), a symlink is not followed."""
+    src = tmp_path / "b"
+    make_bag(src, n=800, chunk_size=6000, max_bag_size=60_000)
+    names = sorted(p.name for p in src.glob("*.mcap"))
+    assert len(names) >= 3
+    elsewhere = tmp_path / "elsewhere.mcap"
+    (src / names[1]).rename(elsewhere)
+    os.mkfifo(src / names[1])
+    (src / names[2]).unlink()
+    (src / names[2]).symlink_to(elsewhere)
+    (src / "metadata.yaml").unlink()
+    report = recover(src)
+    by = {r.name: r for r in report.files}
+    assert by[names[1]].status == "unreadable" and "FIFO" in by[names[1]].why
+    assert by[names[2]].status == "unreadable" and "symbolic link" in by[names[2]].why
+    assert by[names[0]].status == "intact"
+    assert elsewhere.read_bytes()[:8] == b"\x89MCAP0\r\n"   # the link's target untouched

@@ -14,14 +14,16 @@ from vbi_ros.errors import BagError
 METADATA_MAX_BYTES = 64 * 1024 * 1024
 
 
-def open_bag_file(path, max_bytes: int | None = None):
-    """A binary file object of the regular file ``path`` (a symlink to one is fine).
+def open_bag_file(path, max_bytes: int | None = None, *, follow_symlinks: bool = True):
+    """A binary file object of the regular file ``path`` (a symlink to one is fine, unless
+    ``follow_symlinks=False``: ``bag recover`` rewrites the files it reads).
 
     Raises:
         FileNotFoundError: nothing at ``path`` (callers say what is missing).
-        BagError: not a regular file (device, FIFO, socket, directory), unreadable, or
-            larger than ``max_bytes``."""
-    return _files.open_regular(Path(path), BagError, max_bytes, what="bag file")
+        BagError: not a regular file (device, FIFO, socket, directory; a symlink if not
+            followed), unreadable, or larger than ``max_bytes``."""
+    return _files.open_regular(Path(path), BagError, max_bytes, what="bag file",
+                               follow_symlinks=follow_symlinks)
 
 
 def read_bag_text(path, max_bytes: int = METADATA_MAX_BYTES) -> str:

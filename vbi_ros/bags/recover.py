@@ -35,9 +35,11 @@ from mcap.data_stream import ReadDataStream
 from mcap.opcode import Opcode
 from mcap.records import Channel, Chunk, Footer, Header, Message, Schema, Statistics
 from mcap.stream_reader import breakup_chunk
+from mcap.writer import Writer as McapWriter
 
 from vbi_ros import _yaml
 from vbi_ros.bags.cdr import decode_string
+from vbi_ros.bags.files import open_bag_file
 from vbi_ros.bags.integrity import RECOVERY_KEY
 from vbi_ros.bags.reader import McapScan, read_metadata_yaml, scan_mcap
 from vbi_ros.bags.writer import (
@@ -46,7 +48,6 @@ from vbi_ros.bags.writer import (
     PRESETS,
     ROS_DISTRO,
     _DirectFile,
-    _McapFile,
     write_metadata_yaml,
 )
 from vbi_ros.errors import BagError
@@ -253,21 +254,13 @@ def _scan_file(path: Path) -> _FileScan:
     name = path.name
     rep = FileReport(name, "rebuilt")
     scan = McapScan(path)
-    try:
-        fd = os.open(path, os.O_RDONLY | os.O_NOFOLLOW)
-    except OSError as exc:
-        raise BagError(f"cannot read ({exc.strerror})") from None
-    try:
-        st = os.fstat(fd)
-        import stat as _stat
-        if not _stat.S_ISREG(st.st_mode):
-            raise BagError("not a regular file")
-        with os.fdopen(fd, "rb", closefd=False) as fh:
+    try:   # a regular file, not followed through a symlink, never blocking on a FIFO
+        with open_bag_file(path, follow_symlinks=False) as fh:
             buf = fh.read()
+    except FileNotFoundError:
+        raise BagError("gone while recovering") from None
     except OSError as exc:
         raise BagError(f"cannot read ({exc.strerror})") from None
-    finally:
-        os.close(fd)
     size = len(buf)
     scan.size = size
     header_ok = size >= 8 and buf[:8] == MAGIC
@@ -494,7 +487,7 @@ def _rewrite(scan: McapScan, out: Path, compression: str, custom: dict,
     ctype, chunk = PRESETS[compression]
     sink = _DirectFile(out)
     try:
-        w = _McapFile(sink, chunk_size=chunk, compression=ctype)
+        w = McapWriter(sink, chunk_size=chunk, compression=ctype)   # public API only
         w.start(profile="ros2", library=scan.library or "vbi_ros (recovered)")
         if custom:
             w.add_metadata("vbi_ros", dict(custom))

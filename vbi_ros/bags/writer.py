@@ -33,17 +33,13 @@ import errno
 import fcntl
 import json
 import os
-import struct
 from pathlib import Path
 
 import numpy as np
-from mcap.opcode import Opcode
-from mcap.records import MessageIndex
 from mcap.writer import CompressionType
-from mcap.writer import Writer as _McapWriter
 
 from vbi_ros import __version__, _yaml
-from vbi_ros.bags import _gather
+from vbi_ros.bags import _gather, _mcap_bulk
 from vbi_ros.bags.cdr import decode_string
 from vbi_ros.bags.contract import load_contract, make_qos
 from vbi_ros.bags.schemas import message_definition, type_hash
@@ -98,95 +94,6 @@ class _DirectFile:
         if self.fd >= 0:
             os.close(self.fd)
             self.fd = -1
-
-
-_INDEX_HEAD = struct.Struct("<BQHI")    # opcode, record length, channel id, entries bytes
-_MESSAGE_INDEX = int(Opcode.MESSAGE_INDEX)
-
-
-class _FastIndex(MessageIndex):
-    """MessageIndex whose entries are serialized with numpy (same bytes); bulk entries are
-    kept as (n, 2) uint64 arrays (:meth:`add_array`), per-message ones as mcap's tuples."""
-
-    def _flush_tuples(self) -> None:
-        parts = self.__dict__.setdefault("_parts", [])
-        if self.records:
-            parts.append(np.asarray(self.records, dtype="<u8").reshape(-1, 2))
-            self.records.clear()
-
-    def add_array(self, entries: np.ndarray) -> None:
-        """Append entries ``(n, 2)``: log time, offset in the chunk (after any tuples)."""
-        self._flush_tuples()
-        self._parts.append(entries)
-
-    def write(self, stream) -> None:
-        self._flush_tuples()
-        parts = self._parts
-        entries = (parts[0] if len(parts) == 1 else np.concatenate(parts) if parts
-                   else np.zeros((0, 2))).astype("<u8", copy=False)
-        size = entries.shape[0] * 16
-        # the record mcap's start_record / write2 / write4 / finish_record would build
-        stream.write(_INDEX_HEAD.pack(_MESSAGE_INDEX, 2 + 4 + size, self.channel_id, size))
-        stream.write(entries.tobytes())
-
-
-class _McapFile(_McapWriter):
-    """mcap.writer.Writer plus bulk message records (uses its private state; mcap==1.6.0)."""
-
-    @property
-    def _chunk(self):
-        return self._Writer__chunk_builder
-
-    def pending_bytes(self) -> int:
-        return self._chunk.count
-
-    def pending_messages(self) -> int:
-        return self._chunk.num_messages
-
-    def chunk_count(self) -> int:
-        return self._Writer__statistics.chunk_count
-
-    def index_for(self, channel_id: int) -> MessageIndex:
-        idx = self._chunk.message_indices.get(channel_id)
-        if idx is None:
-            idx = _FastIndex(channel_id=channel_id, records=[])
-            self._chunk.message_indices[channel_id] = idx
-        return idx
-
-    def add_message(self, channel_id, log_time, data, publish_time, sequence=0):
-        self.index_for(channel_id)
-        super().add_message(channel_id, log_time, data, publish_time, sequence)
-
-    def add_records(self, records, by_channel: list, n: int, lo: int, hi: int) -> None:
-        """Append ``n`` prebuilt Message records (bytes-like ``records``, log times ``lo`` ..
-        ``hi``) that all fit in the open chunk, then finalize it if it is full.
-        ``by_channel``: ``[(channel id, log times, record starts relative to records)]`` in
-        order of first appearance (the message index order of add_message)."""
-        cb, st = self._chunk, self._Writer__statistics
-        if n == 0:
-            return
-        base = cb.count
-        if cb.num_messages == 0:
-            cb.message_start_time = lo
-        else:
-            cb.message_start_time = min(cb.message_start_time, lo)
-        cb.message_end_time = max(cb.message_end_time, hi)
-        for cid, logs, rel in by_channel:
-            entries = np.empty((len(logs), 2), np.uint64)
-            entries[:, 0] = logs
-            entries[:, 1] = rel + base
-            self.index_for(cid).add_array(entries)
-            st.channel_message_counts[cid] += len(logs)
-        cb.num_messages += n
-        cb.record_writer.write(records)
-        if st.message_count == 0:
-            st.message_start_time = lo
-        else:
-            st.message_start_time = min(st.message_start_time, lo)
-        st.message_end_time = max(st.message_end_time, hi)
-        st.message_count += n
-        if cb.count > self._Writer__chunk_size:
-            self._Writer__finalize_chunk()
 
 
 #: YAML of offered_qos_profiles lists by their JSON (a bag has few distinct profiles; cost:
@@ -341,7 +248,7 @@ class BagWriter:
         self._topics: dict[str, _Topic] = {}
         self._conns: list[_Topic] = []
         self._files: list[dict] = []  # closed files: path, starting_time, duration, count
-        self._mcap: _McapFile | None = None
+        self._mcap: _mcap_bulk.PublicFile | None = None
         self._sink: _DirectFile | None = None
         self._file: dict | None = None
         self._start = None
@@ -666,7 +573,8 @@ class BagWriter:
         name = f"{self.path.name}_{len(self._files)}.mcap"
         self._sink = _DirectFile(self.path / name)
         self._created_files.append(self._sink.path)
-        self._mcap = _McapFile(self._sink, chunk_size=self.chunk_size, compression=self._ctype)
+        self._mcap = _mcap_bulk.file_class()(self._sink, chunk_size=self.chunk_size,
+                                               compression=self._ctype)
         self._file = {"path": name, "start": None, "end": None, "count": 0}
         self._schemas: dict[str, int] = {}
         try:
