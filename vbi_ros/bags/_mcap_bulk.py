@@ -183,9 +183,53 @@ class _FastIndex(MessageIndex):
         stream.write(entries.tobytes())
 
 
+class _PackedChunkIndexes:
+    """mcap's list of the file's ChunkIndex records, kept serialized in one bytearray
+    (~70 B + 10 B per channel for each chunk, instead of ~0.6 kB + 50 B per channel of
+    Python objects): the summary needs them all at the end of the file, so this is the
+    part of the writer's memory that grows with the file. ``finish`` iterates it."""
+
+    class _Raw:
+        __slots__ = ("data",)
+
+        def __init__(self, data):
+            self.data = data
+
+        def write(self, stream) -> None:
+            stream.write(self.data)
+
+    def __init__(self):
+        self._buf = bytearray()
+        self._n = 0
+
+    def append(self, index) -> None:
+        b = RecordBuilder()
+        index.write(b)
+        self._buf += b.end()
+        self._n += 1
+
+    def __len__(self) -> int:
+        return self._n
+
+    def __iter__(self):
+        view, pos = memoryview(self._buf), 0
+        while pos < len(view):
+            end = pos + 9 + int.from_bytes(view[pos + 1:pos + 9], "little")
+            yield self._Raw(bytes(view[pos:end]))
+            pos = end
+
+    def nbytes(self) -> int:
+        return len(self._buf)
+
+
 class BulkFile(PublicFile):
     """:class:`PublicFile` whose :meth:`add_records` appends a run of records to mcap's open
-    chunk at once (mcap's private state: only for :data:`CHECKED_VERSIONS`)."""
+    chunk at once, and whose chunk indexes are kept serialized (mcap's private state: only
+    for :data:`CHECKED_VERSIONS`)."""
+
+    def __init__(self, sink, *, chunk_size: int, compression):
+        super().__init__(sink, chunk_size=chunk_size, compression=compression)
+        self._Writer__chunk_indices = _PackedChunkIndexes()
 
     @property
     def _chunk(self):

@@ -199,8 +199,11 @@ class BagWriter:
     """Write a rosbag2 Jazzy MCAP bag directory.
 
     ``path``: bag directory to create (must not exist, or be empty); ``compression``: one of
-    :data:`PRESETS`; ``max_bag_size`` (bytes, 0 = no split): start a new file once the
-    current one (written bytes + open chunk) reaches it; ``max_bag_duration`` (s, 0 = no
+    :data:`PRESETS`; ``max_bag_size`` (bytes, 0 = no split): start a new file before a
+    message would take the current one past it, counting what closing it would add (its
+    open chunk uncompressed, indexes, summary, metadata), so every file stays under it
+    (but holds at least one message; compressed files end up smaller by up to what one
+    chunk saves); ``max_bag_duration`` (s, 0 = no
     split): start a new file once a message is more than this after the file's first;
     ``chunk_size`` (bytes) overrides the preset's; ``custom_data``: string map stored in
     metadata.yaml ``custom_data`` and in a ``vbi_ros`` MCAP metadata record; ``sim_epoch``
@@ -210,12 +213,8 @@ class BagWriter:
     def __init__(self, path, *, compression: str = "none", max_bag_size: int = 0,
                  max_bag_duration: float = 0.0, chunk_size: int | None = None,
                  custom_data: dict[str, str] | None = None, sim_epoch: float | None = None):
-        if compression not in PRESETS:
-            raise ConfigError(f"compression {compression!r} is not one of {', '.join(PRESETS)}")
-        if not (isinstance(max_bag_size, int) and max_bag_size >= 0):
-            raise ConfigError(f"max_bag_size {max_bag_size!r} must be an integer >= 0 (bytes)")
-        if not (max_bag_duration >= 0 and np.isfinite(max_bag_duration)):
-            raise ConfigError(f"max_bag_duration {max_bag_duration!r} must be >= 0 (s)")
+        max_bag_size, max_bag_duration = check_options(compression, max_bag_size,
+                                                       max_bag_duration)
         self.compression = compression
         self._ctype, preset_chunk = PRESETS[compression]
         self.chunk_size = int(chunk_size) if chunk_size else preset_chunk
@@ -333,7 +332,7 @@ class BagWriter:
         self._check_open()
         t = self._conns[conn]
         log_time = int(log_time)
-        if self._needs_split(log_time, 0):
+        if self._needs_split(log_time, _REC_HEAD + 16 + len(data)):
             self._split()
         t.seq += 1
         try:
@@ -424,7 +423,7 @@ class BagWriter:
         k = 0
         n_total = len(order)
         while k < n_total:
-            if self._needs_split(int(log_sorted[k]), 0):
+            if self._needs_split(int(log_sorted[k]), int(sizes[k]) + 16):
                 self._split()
             end = self._piece_end(log_sorted, ends_all, starts_all, k)
             lo_b = int(starts_all[k])
@@ -464,8 +463,10 @@ class BagWriter:
         end = min(end, len(log_sorted))
         if self.max_bag_size:
             used = self._projected_size()
+            # the messages that keep the file under the limit (at least one: a file holds
+            # one message however large, and _needs_split has split before it if it could)
             grow = ends_all[k:end] - base + 16 * np.arange(1, end - k + 1)
-            lim = k + int(np.searchsorted(grow, self.max_bag_size - used, side="left")) + 1
+            lim = k + int(np.searchsorted(grow, self.max_bag_size - used, side="left"))
             end = min(end, max(lim, k + 1))
         if self.max_bag_duration_ns:
             start = self._file["start"] if self._file["start"] is not None else int(log_sorted[k])
@@ -705,6 +706,28 @@ class BagWriter:
                 self.close()  # keep what was written
             except BagError:
                 pass
+
+
+def check_options(compression: str = "none", max_bag_size: int = 0,
+                  max_bag_duration: float = 0.0) -> tuple[int, float]:
+    """The compression preset and split limits as :class:`BagWriter` takes them (``bytes``,
+    ``s``; 0 = no split); returns ``(max_bag_size, max_bag_duration)``.
+
+    Raises:
+        ConfigError: a preset not in :data:`PRESETS`, a size that is not an integer >= 0, a
+            duration that is not a finite number >= 0."""
+    if compression not in PRESETS:
+        raise ConfigError(f"compression {compression!r} is not one of {', '.join(PRESETS)}")
+    if isinstance(max_bag_size, bool) or not (isinstance(max_bag_size, (int, np.integer))
+                                              and max_bag_size >= 0):
+        raise ConfigError(f"max_bag_size {max_bag_size!r} must be an integer >= 0 (bytes)")
+    try:
+        duration = float(max_bag_duration)
+    except (TypeError, ValueError):
+        duration = float("nan")
+    if isinstance(max_bag_duration, bool) or not (duration >= 0 and np.isfinite(duration)):
+        raise ConfigError(f"max_bag_duration {max_bag_duration!r} must be a number >= 0 (s)")
+    return int(max_bag_size), duration
 
 
 def normalize_path(path) -> Path:

@@ -1,10 +1,13 @@
-"""``vbi-ros simulate SCENARIO [--out FILE.npz] [--bag DIR]``: run a scenario headless (no ROS).
+"""``vbi-ros simulate SCENARIO [--out FILE.npz] [--bag DIR [--compression zstd_fast]
+[--max-bag-size SIZE] [--max-bag-duration S]]``: run a scenario headless (no ROS).
 
 ``--out`` saves time, bridge response at every sensor position, vehicle DOFs (with rates and
 accelerations), contact forces and every sensor's samples (measured and clean) to a NumPy
 ``.npz`` on one time base from t = 0 (docs/npz.md); ``--bag`` writes the same
-rosbag2/MCAP bag the sim node + recorder would record. A partially written output is removed
-on failure, never left looking complete.
+rosbag2/MCAP bag the sim node + recorder would record, optionally zstd-compressed and split
+into files by size and/or sim-time duration as rosbag2 and the recorder node do. A partially
+written output is removed on failure, never left looking complete; a run killed outright
+(SIGKILL, power loss) leaves its finished files and chunks for ``vbi-ros bag recover``.
 
 Paths are taken as meant: ``..`` is resolved first (``--bag victim/new/..`` is ``victim``,
 which exists, so it is refused); ``--bag`` must be a new directory; ``--out`` is written to a
@@ -36,7 +39,12 @@ def add_parser(sub) -> None:
     p.add_argument("--out", type=Path, help="write results to this .npz file")
     p.add_argument("--bag", type=Path, help="write a rosbag2 (MCAP) bag to this new directory")
     p.add_argument("--compression", default="none", help="bag chunk compression: none, "
-                   "zstd_fast, zstd_small (default none)")
+                   "zstd_fast, zstd_small (default none; docs/performance.md: size and speed)")
+    p.add_argument("--max-bag-size", default="0", metavar="SIZE",
+                   help="split the bag into MCAP files of about SIZE, as rosbag2 does: bytes "
+                   "or with a unit (512MiB); 0 = no split (default)")
+    p.add_argument("--max-bag-duration", default="0", metavar="S",
+                   help="split the bag every S seconds of sim time; 0 = no split (default)")
     p.add_argument("--set", action="append", default=[], metavar="PATH=VALUE",
                    help="scenario override, repeatable (e.g. --set vehicles.0.speed=20)")
     p.add_argument("--seed", type=int, default=None, help="override the base seed")
@@ -56,6 +64,7 @@ def run(args) -> int:
         raise ConfigError(f"--out {args.out}: is a directory; give a file name ending in .npz")
     if args.bag is not None and os.path.lexists(normalize_path(args.bag)):
         raise ConfigError(f"--bag {args.bag}: already exists; a bag needs a new directory")
+    split = _bag_options(args)
     sim = Simulation.load(args.scenario, overrides=args.set, seed=args.seed)
     from vbi_ros.sim import budget
 
@@ -65,7 +74,7 @@ def run(args) -> int:
         print(f"vbi-ros: warning: {w}", file=sys.stderr)
     if args.bag is not None:
         from vbi_ros.bags.headless import write_bag
-        res = write_bag(sim, args.bag, compression=args.compression,
+        res = write_bag(sim, args.bag, compression=args.compression, **split,
                         progress=None if not args.quiet else False)  # removes it on failure
         if not args.quiet:
             n = sum(res["messages"].values())
@@ -79,6 +88,36 @@ def run(args) -> int:
         if not args.quiet:
             print(f"wrote {args.out}")
     return 0
+
+
+def _bag_options(args) -> dict:
+    """``--compression``, ``--max-bag-size``, ``--max-bag-duration`` checked before the run
+    (the rules are BagWriter's: :func:`vbi_ros.bags.writer.check_options`)."""
+    from vbi_ros.bags.writer import PRESETS, check_options
+    from vbi_ros.sim.budget import parse_size
+    size_text, dur_text = str(args.max_bag_size).strip(), str(args.max_bag_duration).strip()
+    given = [f for f, v, d in (("--compression", args.compression, "none"),
+                               ("--max-bag-size", size_text, "0"),
+                               ("--max-bag-duration", dur_text, "0")) if v != d]
+    if args.bag is None and given:
+        raise ConfigError(f"{given[0]} applies to a bag: give --bag DIR too")
+    if args.compression not in PRESETS:
+        raise ConfigError(f"--compression {args.compression!r}: not one of "
+                          f"{', '.join(PRESETS)}")
+    try:
+        size = 0 if size_text in ("0", "0B") else parse_size(size_text)
+    except ConfigError:
+        raise ConfigError(f"--max-bag-size {size_text!r}: not a size (bytes, or with a unit "
+                          "as in 512MiB; 0 = no split)") from None
+    try:
+        duration = float(dur_text)
+    except ValueError:
+        duration = float("nan")
+    if not (duration >= 0 and duration < float("inf")):
+        raise ConfigError(f"--max-bag-duration {dur_text!r}: not a number of seconds >= 0 "
+                          "(0 = no split)")
+    size, duration = check_options(args.compression, size, duration)
+    return {"max_bag_size": size, "max_bag_duration": duration}
 
 
 def collect(sim) -> dict[str, np.ndarray]:
