@@ -9,7 +9,7 @@ batches of 10 s as ``write_bag`` does), no simulation. Prints, in the same run:
 * the writer's peak RSS (a fresh process each) for ``N`` and ``8 N`` messages, without and
   with splitting (``max_bag_size``): its growth per message is the writer's own index.
 
-Run: ``.venv/bin/python benchmarks/bench_bag_write.py [--messages 1e6] [--repeat 3]``
+Run: ``.venv/bin/python benchmarks/bench_bag_write.py [--messages 1e6] [--repeat 3] [--rss one]``
 """
 from __future__ import annotations
 
@@ -111,6 +111,8 @@ def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--messages", type=float, default=1e6)
     ap.add_argument("--repeat", type=int, default=3)
+    ap.add_argument("--rss", choices=("all", "one"), default="all",
+                    help="peak RSS without/with compression and splitting, or only plain")
     ap.add_argument("--child", default=None, help=argparse.SUPPRESS)
     ap.add_argument("--compression", default="none", help=argparse.SUPPRESS)
     ap.add_argument("--split", type=int, default=0, help=argparse.SUPPRESS)
@@ -158,7 +160,8 @@ def main() -> None:
     finally:
         shutil.rmtree(tmp, ignore_errors=True)
     print("writer peak RSS (fresh process each):")
-    for comp, split in (("none", 0), ("zstd_fast", 0), ("none", 256 * 2**20)):
+    configs = (("none", 0), ("zstd_fast", 0), ("none", 256 * 2**20))
+    for comp, split in configs[:1 if args.rss == "one" else None]:
         (n1, r1, f1), (n4, r4, f4) = _rss(n, comp, split), _rss(8 * n, comp, split)
         label = f"{comp}, " + (f"split {split // 2**20} MiB" if split else "no split")
         print(f"  {label:26s} {n1:>10} msgs {r1 / 2**20:7.1f} MiB ({f1} files)   {n4:>10} msgs "

@@ -76,3 +76,9 @@ def test_b4_live_run_at_real_time_loses_nothing():
     out = _bench("bench_b4_live.py", "--factors", "1", "--duration", "1", env=env,
                  timeout=600)
     assert "highest real_time_factor with zero messages lost: 1 " in out, out
+
+
+def test_bag_write_bench_runs_and_its_fallback_writes_the_same_bytes():
+    out = _bench("bench_bag_write.py", "--messages", "3e4", "--repeat", "1", "--rss", "one")
+    assert "fallback bytes identical to the bulk path's: True" in out, out
+    assert len(re.findall(r"growth [-+]\d+\.\d+ B/msg", out)) == 1, out

@@ -43,8 +43,10 @@ _INDEX_HEAD = struct.Struct("<BQHI")   # opcode, record length, channel id, entr
 _MESSAGE_INDEX = int(Opcode.MESSAGE_INDEX)
 
 
+@functools.lru_cache(maxsize=1)
 def installed_version() -> str:
-    """The installed mcap distribution's version ("unknown" if it has no metadata)."""
+    """The installed mcap distribution's version ("unknown" if it has no metadata); looked
+    up once per process (the lookup scans the installed distributions: ~2.5 ms)."""
     try:
         return version("mcap")
     except PackageNotFoundError:
