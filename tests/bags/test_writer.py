@@ -354,3 +354,31 @@ def test_full_disk_keeps_earlier_split_files_valid(tmp_path, monkeypatch):
     assert len(info.scans) >= 2
     assert all(s.complete for s in info.scans)
     assert info.metadata["message_count"] == sum(len(s.messages) for s in info.scans)
+
+
+@pytest.mark.parametrize("bulk", [True, False])
+def test_split_by_size_keeps_files_under_the_limit_with_large_messages(tmp_path, bulk):
+    """Messages of ~1/8 of the limit (marker frames are tens of kB): the writer splits
+    before the message that would cross the limit, through write_merged and write()."""
+    spec = load_contract().topics["bridge_accel"]
+    w = BagWriter(tmp_path / "big", max_bag_size=200_000, chunk_size=1 << 20)
+    big = w.add_topic("/big", "std_msgs/msg/String")
+    small = w.add_topic(spec.name_for(sensor_id="A1"), spec.type)
+    n = 60
+    stamps = to_stamp_ns(np.arange(n) / 10.0)
+    from vbi_ros.bags.cdr import encode_string
+    frames = np.frombuffer(b"".join(encode_string(chr(65 + i % 26) * 24_000) for i in range(n)),
+                           np.uint8).reshape(n, -1)
+    imu = encoder_for(spec, sensor_id="A1").encode(stamps, linear_acceleration__z=np.ones(n))
+    if bulk:
+        w.write_merged([(big, frames, stamps), (small, imu, stamps)])
+    else:
+        for i in range(n):
+            w.write(big, frames[i].tobytes(), int(stamps[i]))
+            w.write(small, imu[i].tobytes(), int(stamps[i]))
+    w.close()
+    info = read_bag(tmp_path / "big")
+    sizes = [s.size for s in info.scans]
+    assert len(sizes) >= 6 and max(sizes) <= 200_000
+    assert min(sizes[:-1]) > 200_000 - 2 * 24_100     # no more than one frame's room wasted
+    assert sum(len(s.messages) for s in info.scans) == 2 * n
