@@ -33,19 +33,14 @@ import errno
 import fcntl
 import json
 import os
-import struct
 from collections.abc import Sequence
 from pathlib import Path
-from typing import IO, cast
 
 import numpy as np
-from mcap.opcode import Opcode
-from mcap.records import MessageIndex
 from mcap.writer import CompressionType
-from mcap.writer import Writer as _McapWriter
 
 from vbi_ros import __version__, _yaml
-from vbi_ros.bags import _gather
+from vbi_ros.bags import _gather, _mcap_bulk
 from vbi_ros.bags.cdr import decode_string
 from vbi_ros.bags.contract import load_contract, make_qos
 from vbi_ros.bags.schemas import message_definition, type_hash
@@ -103,98 +98,6 @@ class _DirectFile:
         if self.fd >= 0:
             os.close(self.fd)
             self.fd = -1
-
-
-_INDEX_HEAD = struct.Struct("<BQHI")    # opcode, record length, channel id, entries bytes
-_MESSAGE_INDEX = int(Opcode.MESSAGE_INDEX)
-
-
-class _FastIndex(MessageIndex):
-    """MessageIndex whose entries are serialized with numpy (same bytes); bulk entries are
-    kept as (n, 2) uint64 arrays (:meth:`add_array`), per-message ones as mcap's tuples."""
-
-    _parts: list[np.ndarray]   # made on first use (mcap's dataclass __init__ builds the index)
-
-    def _flush_tuples(self) -> None:
-        parts = self.__dict__.setdefault("_parts", [])
-        if self.records:
-            parts.append(np.asarray(self.records, dtype="<u8").reshape(-1, 2))
-            self.records.clear()
-
-    def add_array(self, entries: np.ndarray) -> None:
-        """Append entries ``(n, 2)``: log time, offset in the chunk (after any tuples)."""
-        self._flush_tuples()
-        self._parts.append(entries)
-
-    def write(self, stream) -> None:
-        self._flush_tuples()
-        parts = self._parts
-        entries = (parts[0] if len(parts) == 1 else np.concatenate(parts) if parts
-                   else np.zeros((0, 2))).astype("<u8", copy=False)
-        size = entries.shape[0] * 16
-        # the record mcap's start_record / write2 / write4 / finish_record would build
-        stream.write(_INDEX_HEAD.pack(_MESSAGE_INDEX, 2 + 4 + size, self.channel_id, size))
-        stream.write(entries.tobytes())
-
-
-class _McapFile(_McapWriter):
-    """mcap.writer.Writer plus bulk message records (uses its private state; mcap==1.6.0)."""
-
-    @property
-    def _chunk(self):
-        return self._Writer__chunk_builder
-
-    def pending_bytes(self) -> int:
-        return self._chunk.count
-
-    def pending_messages(self) -> int:
-        return self._chunk.num_messages
-
-    def chunk_count(self) -> int:
-        return getattr(self, "_Writer__statistics").chunk_count   # mcap's private state
-
-    def index_for(self, channel_id: int) -> _FastIndex:
-        idx = self._chunk.message_indices.get(channel_id)
-        if idx is None:
-            idx = _FastIndex(channel_id=channel_id, records=[])
-            self._chunk.message_indices[channel_id] = idx
-        assert isinstance(idx, _FastIndex)   # every index of the chunk is made here
-        return idx
-
-    def add_message(self, channel_id, log_time, data, publish_time, sequence=0):
-        self.index_for(channel_id)
-        super().add_message(channel_id, log_time, data, publish_time, sequence)
-
-    def add_records(self, records, by_channel: list, n: int, lo: int, hi: int) -> None:
-        """Append ``n`` prebuilt Message records (bytes-like ``records``, log times ``lo`` ..
-        ``hi``) that all fit in the open chunk, then finalize it if it is full.
-        ``by_channel``: ``[(channel id, log times, record starts relative to records)]`` in
-        order of first appearance (the message index order of add_message)."""
-        cb, st = self._chunk, getattr(self, "_Writer__statistics")
-        if n == 0:
-            return
-        base = cb.count
-        if cb.num_messages == 0:
-            cb.message_start_time = lo
-        else:
-            cb.message_start_time = min(cb.message_start_time, lo)
-        cb.message_end_time = max(cb.message_end_time, hi)
-        for cid, logs, rel in by_channel:
-            entries = np.empty((len(logs), 2), np.uint64)
-            entries[:, 0] = logs
-            entries[:, 1] = rel + base
-            self.index_for(cid).add_array(entries)
-            st.channel_message_counts[cid] += len(logs)
-        cb.num_messages += n
-        cb.record_writer.write(records)
-        if st.message_count == 0:
-            st.message_start_time = lo
-        else:
-            st.message_start_time = min(st.message_start_time, lo)
-        st.message_end_time = max(st.message_end_time, hi)
-        st.message_count += n
-        if cb.count > getattr(self, "_Writer__chunk_size"):
-            getattr(self, "_Writer__finalize_chunk")()
 
 
 #: YAML of offered_qos_profiles lists by their JSON (a bag has few distinct profiles; cost:
@@ -300,8 +203,11 @@ class BagWriter:
     """Write a rosbag2 Jazzy MCAP bag directory.
 
     ``path``: bag directory to create (must not exist, or be empty); ``compression``: one of
-    :data:`PRESETS`; ``max_bag_size`` (bytes, 0 = no split): start a new file once the
-    current one (written bytes + open chunk) reaches it; ``max_bag_duration`` (s, 0 = no
+    :data:`PRESETS`; ``max_bag_size`` (bytes, 0 = no split): start a new file before a
+    message would take the current one past it, counting what closing it would add (its
+    open chunk uncompressed, indexes, summary, metadata), so every file stays under it
+    (but holds at least one message; compressed files end up smaller by up to what one
+    chunk saves); ``max_bag_duration`` (s, 0 = no
     split): start a new file once a message is more than this after the file's first;
     ``chunk_size`` (bytes) overrides the preset's; ``custom_data``: string map stored in
     metadata.yaml ``custom_data`` and in a ``vbi_ros`` MCAP metadata record; ``sim_epoch``
@@ -311,12 +217,8 @@ class BagWriter:
     def __init__(self, path, *, compression: str = "none", max_bag_size: int = 0,
                  max_bag_duration: float = 0.0, chunk_size: int | None = None,
                  custom_data: dict[str, str] | None = None, sim_epoch: float | None = None):
-        if compression not in PRESETS:
-            raise ConfigError(f"compression {compression!r} is not one of {', '.join(PRESETS)}")
-        if not (isinstance(max_bag_size, int) and max_bag_size >= 0):
-            raise ConfigError(f"max_bag_size {max_bag_size!r} must be an integer >= 0 (bytes)")
-        if not (max_bag_duration >= 0 and np.isfinite(max_bag_duration)):
-            raise ConfigError(f"max_bag_duration {max_bag_duration!r} must be >= 0 (s)")
+        max_bag_size, max_bag_duration = check_options(compression, max_bag_size,
+                                                       max_bag_duration)
         self.compression = compression
         self._ctype, preset_chunk = PRESETS[compression]
         self.chunk_size = int(chunk_size) if chunk_size else preset_chunk
@@ -349,7 +251,7 @@ class BagWriter:
         self._topics: dict[str, _Topic] = {}
         self._conns: list[_Topic] = []
         self._files: list[dict] = []  # closed files: path, starting_time, duration, count
-        self._mcap: _McapFile | None = None
+        self._mcap: _mcap_bulk.PublicFile | None = None
         self._sink: _DirectFile | None = None
         self._file: dict | None = None
         self._start: int | None = None    # log time span of the whole bag (ns)
@@ -437,7 +339,7 @@ class BagWriter:
         self._check_open()
         t = self._conns[conn]
         log_time = int(log_time)
-        if self._needs_split(log_time, 0):
+        if self._needs_split(log_time, _REC_HEAD + 16 + len(data)):
             self._split()
         t.seq += 1
         mcap = self._mcap
@@ -530,7 +432,7 @@ class BagWriter:
         k = 0
         n_total = len(order)
         while k < n_total:
-            if self._needs_split(int(log_sorted[k]), 0):
+            if self._needs_split(int(log_sorted[k]), int(sizes[k]) + 16):
                 self._split()
             end = self._piece_end(log_sorted, ends_all, starts_all, k)
             lo_b = int(starts_all[k])
@@ -575,8 +477,10 @@ class BagWriter:
         end = min(end, len(log_sorted))
         if self.max_bag_size:
             used = self._projected_size()
+            # the messages that keep the file under the limit (at least one: a file holds
+            # one message however large, and _needs_split has split before it if it could)
             grow = ends_all[k:end] - base + 16 * np.arange(1, end - k + 1)
-            lim = k + int(np.searchsorted(grow, self.max_bag_size - used, side="left")) + 1
+            lim = k + int(np.searchsorted(grow, self.max_bag_size - used, side="left"))
             end = min(end, max(lim, k + 1))
         if self.max_bag_duration_ns:
             start = f["start"] if f["start"] is not None else int(log_sorted[k])
@@ -692,9 +596,8 @@ class BagWriter:
         name = f"{self.path.name}_{len(self._files)}.mcap"
         self._sink = sink = _DirectFile(self.path / name)
         self._created_files.append(sink.path)
-        # mcap types its output as IO; _DirectFile is file-like in all that the writer uses
-        self._mcap = mcap = _McapFile(cast(IO[bytes], sink), chunk_size=self.chunk_size,
-                                      compression=self._ctype)
+        self._mcap = mcap = _mcap_bulk.file_class()(sink, chunk_size=self.chunk_size,
+                                                      compression=self._ctype)
         self._file = {"path": name, "start": None, "end": None, "count": 0}
         self._schemas: dict[str, int] = {}
         try:
@@ -828,6 +731,28 @@ class BagWriter:
                 self.close()  # keep what was written
             except BagError:
                 pass
+
+
+def check_options(compression: str = "none", max_bag_size: int = 0,
+                  max_bag_duration: float = 0.0) -> tuple[int, float]:
+    """The compression preset and split limits as :class:`BagWriter` takes them (``bytes``,
+    ``s``; 0 = no split); returns ``(max_bag_size, max_bag_duration)``.
+
+    Raises:
+        ConfigError: a preset not in :data:`PRESETS`, a size that is not an integer >= 0, a
+            duration that is not a finite number >= 0."""
+    if compression not in PRESETS:
+        raise ConfigError(f"compression {compression!r} is not one of {', '.join(PRESETS)}")
+    if isinstance(max_bag_size, bool) or not (isinstance(max_bag_size, (int, np.integer))
+                                              and max_bag_size >= 0):
+        raise ConfigError(f"max_bag_size {max_bag_size!r} must be an integer >= 0 (bytes)")
+    try:
+        duration = float(max_bag_duration)
+    except (TypeError, ValueError):
+        duration = float("nan")
+    if isinstance(max_bag_duration, bool) or not (duration >= 0 and np.isfinite(duration)):
+        raise ConfigError(f"max_bag_duration {max_bag_duration!r} must be a number >= 0 (s)")
+    return int(max_bag_size), duration
 
 
 def normalize_path(path) -> Path:
