@@ -47,7 +47,8 @@ from vbi_ros.bags.schemas import message_definition, type_hash
 from vbi_ros.errors import BagError, ConfigError
 
 __all__ = ["ROS_DISTRO", "PRESETS", "GROUND_TRUTH_TOPIC", "LOCK_NAME", "metadata_yaml",
-           "BagWriter", "normalize_path", "make_bag_dir", "write_metadata_yaml"]
+           "BagWriter", "check_options", "normalize_path", "make_bag_dir", "write_metadata_yaml"]
+
 
 ROS_DISTRO = "jazzy"
 #: compression presets as rosbag2's MCAP plugin names them -> (mcap compression, chunk bytes).
