@@ -52,6 +52,7 @@ from pydantic_core import InitErrorDetails, PydanticCustomError
 
 from vbi_ros import _files, _yaml
 from vbi_ros.errors import ConfigError
+from vbi_ros.sim import _monitoring as mon
 
 #: positions closer than this (m) are "the same place" (crack on a support, duplicate cracks);
 #: far below any physical crack width (the paper's cracks are 0.2 mm wide)
@@ -78,6 +79,11 @@ MAX_SOLVER_RATE = 1e9
 #: relative period elongation of the highest mode kept above which dt_warning warns (1 %)
 PERIOD_ERROR_WARN = 0.01
 DEFAULT_PRESET = "default"
+#: the long-term monitoring sections (vbi_ros.sim._monitoring), and every key they bring
+MONITORING_SECTIONS = ("traffic", "environment", "ambient", "damage")
+MONITORING_KEYS = MONITORING_SECTIONS + ("start_hour", "truth_rate")
+#: step count standing for an unbounded run (2^62 steps: 146 000 years at dt = 1 ms)
+UNBOUNDED_STEPS = 2 ** 62
 SCHEMA_ID = "https://github.com/vbi-ros/vbi_ros/msg_schemas/scenario.schema.json"
 
 
@@ -655,6 +661,8 @@ class AfterLastVehicle(_Model):
 
 
 def _duration_tag(v: Any) -> str:
+    if v == mon.UNBOUNDED:
+        return "unbounded"
     return "after" if isinstance(v, (dict, AfterLastVehicle)) else "seconds"
 
 
@@ -664,10 +672,13 @@ class Solver(_Model):
     dt: Float = Field(default=1e-3, gt=0, description="Time step, s.")
     duration: Annotated[
         Union[Annotated[PosFloat, Tag("seconds")],
-              Annotated[AfterLastVehicle, Tag("after")]],
-        Discriminator(_duration_tag),
+              Annotated[AfterLastVehicle, Tag("after")],
+              Annotated[Literal["unbounded"], Tag("unbounded")]],
+        Discriminator(_duration_tag), BeforeValidator(mon.parse_duration),
     ] = Field(default=AfterLastVehicle(after_last_vehicle=2.0), description=(
-        "Simulated time, s, or {after_last_vehicle: T}: until the last vehicle has left + T s."))
+        "Simulated time: seconds (86400) or with a unit (24h, 90min, 2d); "
+        "{after_last_vehicle: T}: until the last vehicle has left + T s; unbounded: until "
+        "stopped (the sim node only)."))
     beta: Float = Field(default=0.25, ge=0, le=0.5, description=(
         "Newmark beta, 0 to 1/2 (1/4: average acceleration)."))
     gamma: Float = Field(default=0.5, ge=0.5, le=1.0, description=(
@@ -853,6 +864,20 @@ class Scenario(_Model):
     solver: Solver = Field(default=Solver(), description="Time stepping.")
     sensors: list[Sensor] = Field(default=[], description="Sensors.")
     output: Output = Field(default=Output(), description="Rates and epoch.")
+    # long-term monitoring (issue 15; vbi_ros.sim._monitoring): all optional
+    start_hour: Float = Field(default=0.0, ge=0, lt=24, description=(
+        "Clock hour at t = 0 (the traffic profiles and the daily temperature cycle follow it)."))
+    traffic: mon.Traffic | None = Field(default=None, description=(
+        "Random traffic: lanes of seeded arrivals over vehicle templates; null = none."))
+    environment: mon.Environment | None = Field(default=None, description=(
+        "Structure temperature and E(T); null = constant at the stated E."))
+    ambient: mon.Ambient | None = Field(default=None, description=(
+        "Ambient random load on the deck; null = none."))
+    damage: mon.Damage | None = Field(default=None, description=(
+        "Cracks appearing or growing during the run; null = none."))
+    truth_rate: PosFloat = Field(default=1.0, description=(
+        "Rate of the ground-truth state stream (damage state, temperature, E ratio), Hz; "
+        "published only with an environment or damage section (must divide 1/dt)."))
 
     @model_validator(mode="after")
     def _cross_checks(self) -> "Scenario":
@@ -959,6 +984,9 @@ class Scenario(_Model):
             if _divides(r, rate) is None:
                 errs.append(_semantic(("output", key), f"{r:g} Hz must divide the solver rate "
                                       f"1/dt = {rate:g} Hz", r))
+        if _divides(self.truth_rate, rate) is None:
+            errs.append(_semantic(("truth_rate",), f"{self.truth_rate:g} Hz must divide the "
+                                  f"solver rate 1/dt = {rate:g} Hz", self.truth_rate))
         # sensors
         sids = [s.id for s in self.sensors]
         for i, s in enumerate(self.sensors):
@@ -991,6 +1019,12 @@ class Scenario(_Model):
                     errs.append(_semantic(loc + ("axle",), f"vehicle {v.id!r} ({v.type}) has "
                                           f"{v.n_axles} axle(s); axle must be < {v.n_axles}",
                                           s.axle))
+        if isinstance(self.solver.duration, AfterLastVehicle) and self.traffic is not None:
+            errs.append(_semantic(("solver", "duration"), "after_last_vehicle cannot end a "
+                                  "run with traffic (its vehicles never stop coming); give "
+                                  "seconds (e.g. 24h) or unbounded"))
+        else:
+            errs += [_semantic(loc, msg) for loc, msg in mon.check(self)]
         if errs:
             raise ValidationError.from_exception_data("Scenario", errs)
         return self
@@ -1003,9 +1037,16 @@ class Scenario(_Model):
         return 1.0 / self.solver.dt
 
     @property
+    def unbounded(self) -> bool:
+        """True if the run goes on until stopped (``solver.duration: unbounded``)."""
+        return self.solver.duration == mon.UNBOUNDED
+
+    @property
     def duration_s(self) -> float:
-        """Simulated time, s (after_last_vehicle resolved)."""
+        """Simulated time, s (after_last_vehicle resolved; inf if unbounded)."""
         d = self.solver.duration
+        if d == mon.UNBOUNDED:
+            return math.inf
         if isinstance(d, AfterLastVehicle):
             L = self.bridge.length
             return max(v.exit_time(L) for v in self.vehicles) + d.after_last_vehicle
@@ -1013,7 +1054,9 @@ class Scenario(_Model):
 
     @property
     def n_steps(self) -> int:
-        """Number of solver steps covering duration_s."""
+        """Number of solver steps covering duration_s (:data:`UNBOUNDED_STEPS` if unbounded)."""
+        if self.unbounded:
+            return UNBOUNDED_STEPS
         return math.ceil(self.duration_s / self.solver.dt - 1e-9)
 
     def decimation(self, sensor_or_rate) -> int:
@@ -1045,17 +1088,30 @@ class Scenario(_Model):
             "bridge_length": L,
             "bridge_mass": self.bridge.total_mass(),
             "solver_rate": self.solver_rate,
-            "duration": self.duration_s,
-            "n_steps": self.n_steps,
+            "duration": None if self.unbounded else self.duration_s,
+            "n_steps": None if self.unbounded else self.n_steps,
             "road_seed": self.road_seed(),
             "vehicles": {v.id: {"start_x": v.start_x(L), "deck_entry_time": v.deck_entry_time(),
                                 "exit_time": v.exit_time(L)} for v in self.vehicles},
             "sensors": {s.id: {"decimation": self.decimation(s)} for s in self.sensors},
         }
 
+    @property
+    def monitoring(self) -> bool:
+        """True if any long-term monitoring section (traffic, environment, ambient, damage)
+        is given."""
+        return any(getattr(self, k) is not None for k in MONITORING_SECTIONS)
+
     def resolved_dict(self) -> dict:
-        """The full scenario with every default filled in (JSON types; loads back unchanged)."""
-        return _type_first(self.model_dump(mode="json", by_alias=True))
+        """The full scenario with every default filled in (JSON types; loads back unchanged).
+        Without monitoring sections their keys are left out while at their defaults (a
+        scenario of before issue 15 resolves, and hashes, as it did)."""
+        d = self.model_dump(mode="json", by_alias=True)
+        if not self.monitoring:
+            for k in MONITORING_KEYS:
+                if d.get(k) == Scenario.model_fields[k].default:
+                    d.pop(k, None)
+        return _type_first(d)
 
     def to_yaml(self) -> str:
         """The resolved scenario as YAML (comments dropped)."""
