@@ -96,12 +96,14 @@ def path_extent(scn: sc.Scenario, runs: list[VehicleRun], margin: float = 5.0) -
     return lo - margin, hi + margin
 
 
-def build_road(scn: sc.Scenario, runs: list[VehicleRun], seed: int | None = None):
-    """Road profile over the whole vehicle path, or None for a smooth road."""
+def build_road(scn: sc.Scenario, runs: list[VehicleRun], seed: int | None = None,
+               extent: tuple[float, float] | None = None):
+    """Road profile over the whole vehicle path (or ``extent`` = [x_min, x_max] m), or None
+    for a smooth road."""
     road = scn.road
     if isinstance(road, sc.SmoothRoad):
         return None
-    x_min, x_max = path_extent(scn, runs)
+    x_min, x_max = path_extent(scn, runs) if extent is None else extent
     seed = scn.road_seed() if seed is None else seed
     common = dict(x_min=x_min, x_max=x_max, convention=road.convention, n1=road.n1,
                   n2=road.n2, seed=seed, correlation=road.correlation)
@@ -112,7 +114,10 @@ def build_road(scn: sc.Scenario, runs: list[VehicleRun], seed: int | None = None
     return RoadProfile(phi0=phi, n0=n0, **common)
 
 
-def build_solver(scn: sc.Scenario, modes, runs, road) -> CoupledSolver:
+def build_solver(scn: sc.Scenario, modes, runs, road, **options) -> CoupledSolver:
+    """The coupled solver; ``options`` (e.g. ``kinks``, ``stream``, ``modal_force``) go to
+    :class:`CoupledSolver` (default kinks: the scenario's cracks)."""
     s = scn.solver
+    options.setdefault("kinks", [c.x for c in scn.cracks])
     return CoupledSolver(modes, runs, road, damping=scn.bridge.damping_ratios(), dt=s.dt,
-                         beta=s.beta, gamma=s.gamma, kinks=[c.x for c in scn.cracks])
+                         beta=s.beta, gamma=s.gamma, **options)

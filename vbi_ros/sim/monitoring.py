@@ -21,6 +21,7 @@ from vbi_ros.physics import environment as pe
 from vbi_ros.physics import traffic as pt
 from vbi_ros.physics.solver import VehicleRun
 from vbi_ros.physics.vehicles import SprungMass, Truck7DOF
+from vbi_ros.sim import build
 
 #: spawn-key words of each subsystem (the one home of the seed keys)
 SEED_KEYS = {"traffic": 1, "temperature": 2, "ambient": 3}
@@ -84,6 +85,30 @@ class TrafficSource:
         return [(a, r) for _, a, r in out]
 
 
+    @property
+    def vehicle_length(self) -> float:
+        """Longest wheelbase of the templates' reference vehicles, m."""
+        out = 0.0
+        for ln in self.lanes:
+            for t in ln.fleet.templates:
+                m = t.params(float(t.gross_mass.mean))
+                dx = (_model_kind(t.kind, m)).wheel_dx
+                out = max(out, float(dx.max() - dx.min()))
+        return out
+
+
+def road_extent(scn, runs, traffic: TrafficSource | None, margin: float = 5.0
+                ) -> tuple[float, float]:
+    """[x_min, x_max] (m) of the road: the fixed runs' path (:func:`build.path_extent`) and,
+    with traffic, the approach, deck and run-out of either direction (the road is in bridge
+    coordinates: bounded whatever the duration)."""
+    lo, hi = build.path_extent(scn, runs, margin)
+    if traffic is not None:
+        reach = traffic.approach + traffic.vehicle_length + margin
+        lo, hi = min(lo, -reach), max(hi, scn.bridge.length + reach)
+    return lo, hi
+
+
 def _slowest(tpl) -> float:
     d = tpl.speed
     lo = d.value if isinstance(d, pt.Fixed) else d.low
@@ -93,10 +118,12 @@ def _slowest(tpl) -> float:
     return float(lo)
 
 
+def _model_kind(kind: str, params: dict):
+    return Truck7DOF(**params) if kind == "truck7dof" else SprungMass(**params)
+
+
 def _model(a: pt.Arrival):
-    if a.kind == "truck7dof":
-        return Truck7DOF(**a.params)
-    return SprungMass(**a.params)
+    return _model_kind(a.kind, a.params)
 
 
 # ---------------------------------------------------------------------------------------------
@@ -166,4 +193,5 @@ def change_steps(timeline: pd.DamageTimeline, dt: float) -> np.ndarray:
 
 
 __all__ = ["SEED_KEYS", "TEMPERATURE_UPDATE_S", "subsystem_seed", "seeds", "TrafficSource",
+           "road_extent",
            "Thermal", "build_thermal", "build_ambient", "build_damage", "change_steps"]

@@ -1019,7 +1019,10 @@ class Scenario(_Model):
                     errs.append(_semantic(loc + ("axle",), f"vehicle {v.id!r} ({v.type}) has "
                                           f"{v.n_axles} axle(s); axle must be < {v.n_axles}",
                                           s.axle))
-        if isinstance(self.solver.duration, AfterLastVehicle) and self.traffic is not None:
+        if self.traffic is not None and self.vehicles:
+            errs.append(_semantic(("vehicles",), "give either vehicles (a fixed list) or "
+                                  "traffic (a random stream), not both (not supported yet)"))
+        elif isinstance(self.solver.duration, AfterLastVehicle) and self.traffic is not None:
             errs.append(_semantic(("solver", "duration"), "after_last_vehicle cannot end a "
                                   "run with traffic (its vehicles never stop coming); give "
                                   "seconds (e.g. 24h) or unbounded"))

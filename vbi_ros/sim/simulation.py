@@ -38,7 +38,7 @@ import numpy as np
 
 from vbi_ros.errors import ConfigError, VbiError
 from vbi_ros.physics import _kernel
-from vbi_ros.sim import _disk_lru, budget, build
+from vbi_ros.sim import _disk_lru, budget, build, monitoring
 from vbi_ros.sim import scenario as sc
 from vbi_ros.sim.sensors import SignalChain, process_chains, sensor_seed
 
@@ -63,6 +63,9 @@ class Batch:
     step1: int                                     # last step index covered (inclusive)
     sensors: dict[str, SensorSamples] = field(default_factory=dict)
     clock_t: np.ndarray = field(default_factory=lambda: np.empty(0))  # /clock instants, s
+    # ground-truth state stream (monitoring runs with environment/damage): columns damage
+    # state index, structure temperature (deg C), E/E_ref in force; None otherwise
+    truth: SensorSamples | None = None
 
 
 @dataclass
@@ -203,11 +206,12 @@ def _beam_modes(scn: sc.Scenario, beam):
     return modes
 
 
-def _static_table(scn: sc.Scenario, beam, modes, points, strain: bool = True):
+def _static_table(scn: sc.Scenario, beam, modes, points, strain: bool = True, state=None):
     """The residual table of ``points`` ((x m, kind), ...) for ``scn``'s bridge and modes,
     cached per damage state and points (:data:`_STATIC`); with ``strain`` the curvature
-    points are scaled by ``c_bottom`` (so they give strain, m/m, per N)."""
-    key = json.dumps([_modes_key(scn), points, strain])
+    points are scaled by ``c_bottom`` (so they give strain, m/m, per N). ``state``: the
+    cracks a damage timeline adds (JSON-able), part of the key."""
+    key = json.dumps([_modes_key(scn), points, strain] + ([] if state is None else [state]))
     hit = _STATIC.get(key)
     if hit is not None:
         return hit
@@ -247,8 +251,10 @@ def _intact_omega(scn: sc.Scenario) -> np.ndarray:
 class _Rows:
     """Solver output rows (a History, or the current state as one row)."""
 
-    def __init__(self, t, q, qd, qdd, vehicles):
+    def __init__(self, t, q, qd, qdd, vehicles, loads=None):
         self.t, self.q, self.qd, self.qdd, self.vehicles = t, q, qd, qdd, vehicles
+        # every vehicle loading the deck (the fixed ones, or a traffic stream's live ones)
+        self.loads = vehicles if loads is None else loads
         self._transposed: dict[str, np.ndarray] = {}
         self._corr = None
 
@@ -258,11 +264,11 @@ class _Rows:
         once for all the sensors reading it."""
         if self._corr is None:
             k = len(self.t)
-            if self.vehicles:
+            if self.loads:
                 X = np.hstack([np.asarray(v.contact_x, float).reshape(k, -1)
-                               for v in self.vehicles])
+                               for v in self.loads])
                 p = -np.hstack([np.asarray(v.contact_force, float).reshape(k, -1)
-                                for v in self.vehicles])
+                                for v in self.loads])
             else:
                 X = p = np.zeros((k, 0))
             self._corr = table.correction(X, p)
@@ -312,6 +318,19 @@ class Simulation:
                           f"{self.estimate.modal_seconds:.2g} s...")
         with _located(self.name, "bridge (modal analysis of the pieces, supports and cracks)"):
             self.modes = _beam_modes(scenario, self.beam)
+        self.base_beam, self.base_modes = self.beam, self.modes
+        self.timeline = None
+        self._states: dict[int, tuple] = {}
+        if scenario.damage is not None:
+            with _located(self.name, "damage"):
+                self.timeline = monitoring.build_damage(scenario, self.beam)
+            self._change_steps = monitoring.change_steps(self.timeline, self.dt)
+            n = len(self.timeline)
+            if n > 1:
+                budget.notify(f"damage timeline: {n} states, a modal analysis each...")
+            with _located(self.name, "damage (modal analysis of a damage state)"):
+                for k in range(n):          # every state's modes now, not mid-stream
+                    self._state_beam_modes(k)
         self._intact_omega = None
         self.warnings = list(scenario.warnings())
         w = sc.dt_warning(self.dt, float(self.modes.omega[-1]), scenario.solver.beta,
@@ -341,10 +360,14 @@ class Simulation:
             self.seed, self._road_seed = int(scn.seed), int(scn.road_seed())
         with _located(self.name, "vehicles"):
             self.runs = build.build_runs(scn)
-        with _located(self.name, "road"):
-            self.road = build.build_road(scn, self.runs, seed=self._road_seed)
-        with _located(self.name, "solver (with the vehicles and road)"):
-            self.solver = build.build_solver(scn, self.modes, self.runs, self.road)
+        if scn.monitoring:
+            self._reset_monitoring()
+        else:
+            self._thermal = self._traffic = self._ambient = None
+            with _located(self.name, "road"):
+                self.road = build.build_road(scn, self.runs, seed=self._road_seed)
+            with _located(self.name, "solver (with the vehicles and road)"):
+                self.solver = build.build_solver(scn, self.modes, self.runs, self.road)
         self.step_count = 0
         self._liftoff: set[str] = set()
         with _located(self.name, "sensors"):
@@ -352,7 +375,162 @@ class Simulation:
         self._clock_dec = max(1, int(round(1.0 / (scn.output.clock_rate * self.dt))))
         self._pending0 = True  # step 0 (initial state) not yet sampled
 
-    def _build_sensors(self) -> None:
+    # -- long-term monitoring (issue 15) -------------------------------------------------
+    def _state_beam_modes(self, k: int) -> tuple:
+        """(beam, modes) of damage state ``k`` (the scenario's own when there is no timeline
+        or the state adds no crack); each state's modal analysis once."""
+        hit = self._states.get(k)
+        if hit is not None:
+            return hit
+        tl = self.timeline
+        if tl is None or not tl.states[k].cracks:
+            out = (self.base_beam, self.base_modes)
+        else:
+            beam = tl.beam(k)
+            br = self.scenario.bridge
+            modes = _frozen(beam.modes(br.n_modes, br.modal_method,
+                                       **build.modal_options(self.scenario)))
+            out = (beam, modes)
+        self._states[k] = out
+        return out
+
+    def _reset_monitoring(self) -> None:
+        """Build the monitoring run: per-subsystem seeds, temperature, traffic, the road
+        around the vehicles' paths, ambient load on damage state 0, and a solver that takes
+        runs as they come (traffic), an external modal force (ambient), a stiffness ratio
+        (temperature) and basis changes (damage)."""
+        scn = self.scenario
+        self.seeds = monitoring.seeds(self.seed)
+        self.damage_state = 0
+        self.beam, self.modes = self._state_beam_modes(0)
+        with _located(self.name, "environment"):
+            self._thermal = monitoring.build_thermal(scn, self.seeds["temperature"])
+        with _located(self.name, "traffic"):
+            self._traffic = None if scn.traffic is None else \
+                monitoring.TrafficSource(scn, self.seeds["traffic"])
+        with _located(self.name, "road"):
+            self.road = build.build_road(
+                scn, self.runs, seed=self._road_seed,
+                extent=monitoring.road_extent(scn, self.runs, self._traffic))
+        with _located(self.name, "ambient"):
+            self._ambient = monitoring.build_ambient(scn, self.modes, self.beam,
+                                                     self.seeds["ambient"])
+        self._ratio = 1.0
+        self._ratio_block = -1
+        options = {"kinks": [c.x for c in self.beam.cracks]}
+        if self._traffic is not None:
+            options["stream"] = True
+        if self._ambient is not None:
+            options["modal_force"] = self._ambient.modal_forces
+        with _located(self.name, "solver (with the vehicles and road)"):
+            self.solver = build.build_solver(scn, self.modes, self.runs, self.road, **options)
+        self._truth_dec = scn.decimation(scn.truth_rate)
+        self._truth_published = 0   # damage changes whose ground truth went out
+
+    def structure_temperature(self, t) -> np.ndarray:
+        """Temperature of the structure (deg C) at sim times ``t`` (s), the shape of ``t``:
+        the environment's T(t), or the reference temperature without an environment."""
+        from vbi_ros.physics.environment import T_REF
+        t = np.asarray(t, float)
+        if self._thermal is None:
+            return np.full(t.shape, T_REF)
+        return self._thermal.temperature(t)
+
+    def modulus_ratio_at(self, steps) -> np.ndarray:
+        """E/E_ref in force at solver steps ``steps``: held over blocks of
+        ``update_steps`` steps, the value at the block start (step 0: its own)."""
+        steps = np.asarray(steps, np.int64)
+        th = self._thermal
+        if th is None:
+            return np.ones(steps.shape)
+        from vbi_ros.physics.environment import modulus_ratio
+        M = th.update_steps
+        start = np.where(steps > 0, (steps - 1) // M * M, 0)
+        return np.asarray(modulus_ratio(th.temperature(start * self.dt), th.k_E, th.T_ref),
+                          float).reshape(steps.shape)
+
+    def damage_state_at(self, steps) -> np.ndarray:
+        """Index of the damage state of solver steps ``steps`` (a change taking effect at
+        step s: steps >= s are in the new state)."""
+        steps = np.asarray(steps, np.int64)
+        if self.timeline is None:
+            return np.zeros(steps.shape, np.int64)
+        return np.searchsorted(self._change_steps, steps, side="right").astype(np.int64)
+
+    def _segment(self, n: int) -> int:
+        """Before stepping from ``step_count``: apply what takes effect now (a damage change,
+        a new E ratio), hand the solver every run starting soon; the number of steps (<= n)
+        until the next change."""
+        s = self.step_count
+        sv = self.solver
+        tl = self.timeline
+        if tl is not None:
+            k = int(self.damage_state_at(s + 1))
+            if k != self.damage_state:
+                self._change_state(k)
+            nxt = self._change_steps[self._change_steps > s + 1]
+            if len(nxt):
+                n = min(n, int(nxt[0]) - 1 - s)
+        th = self._thermal
+        if th is not None:
+            M = th.update_steps
+            block = s // M
+            if block != self._ratio_block:
+                self._ratio = float(self.modulus_ratio_at(s + 1))
+                sv.set_stiffness_ratio(self._ratio)
+                self._ratio_block = block
+            n = min(n, (block + 1) * M - s)
+        if self._traffic is not None:
+            new = self._traffic.runs_until((s + n) * self.dt + self.dt)
+            if new:
+                sv.add_runs([r for _, r in new])
+        return max(1, n)
+
+    def _change_state(self, k: int) -> None:
+        """Switch to damage state ``k`` at the current step boundary: new basis, the modal
+        state carried over (damage.transfer_state), the ambient load re-projected (same
+        seed), bridge sensors re-bound to the new modes."""
+        from vbi_ros.physics.damage import transfer_state
+        old_beam, old_modes = self.beam, self.modes
+        beam, modes = self._state_beam_modes(k)
+        q, qd = transfer_state(old_beam, beam, old_modes, modes, self.solver.q, self.solver.qd)
+        options = {"kinks": [c.x for c in beam.cracks]}
+        if self._ambient is not None:
+            self._ambient = monitoring.build_ambient(self.scenario, modes, beam,
+                                                     self.seeds["ambient"])
+            options["modal_force"] = self._ambient.modal_forces
+        self.solver.change_basis(modes, q, qd, **options)
+        self.beam, self.modes, self.damage_state = beam, modes, k
+        self._bind_bridge_sensors()
+
+    def _truth_samples(self, first: int, last: int) -> SensorSamples:
+        """The ground-truth state stream at steps first..last (multiples of its decimation):
+        [damage-state index, structure temperature deg C, E/E_ref in force]."""
+        d = self._truth_dec
+        k = np.arange(-(-first // d) * d, last + 1, d, dtype=np.int64)
+        t = k * self.dt
+        vals = np.column_stack([self.damage_state_at(k).astype(float),
+                                self.structure_temperature(t), self.modulus_ratio_at(k)]) \
+            if len(k) else np.zeros((0, 3))
+        return SensorSamples(t, vals, vals)
+
+    def ground_truth_changes(self) -> list[tuple[float, dict]]:
+        """Ground truths of damage changes that took effect since the last call:
+        ``[(t_effective_s, ground truth), ...]`` (the node and the bag writer re-publish
+        the latched /vbi/ground_truth with each)."""
+        if self.timeline is None:
+            return []
+        out = []
+        while self._truth_published < len(self._change_steps) and \
+                self._change_steps[self._truth_published] <= self.step_count:
+            i = self._truth_published + 1
+            out.append((float(self._change_steps[i - 1] * self.dt), self.ground_truth(i)))
+            self._truth_published += 1
+        return out
+
+    def _bind_bridge_sensors(self) -> None:
+        """The static-correction table and the measurand of every bridge sensor for the
+        current damage state's beam and modes."""
         scn = self.scenario
         L = self.beam.length
         self._static = None
@@ -367,11 +545,21 @@ class Simulation:
                         points.append(pt)
                     self._static_col[s.id] = points.index(pt)
             if points:
-                self._static = _static_table(scn, self.beam, self.modes, points)
+                state = None if self.beam is self.base_beam else \
+                    [[c.x, c.flexibility] for c in self.beam.cracks]
+                self._static = _static_table(scn, self.beam, self.modes, points, state=state)
+        for s in scn.sensors:
+            if s.type in ("accelerometer", "strain_gauge", "displacement"):
+                self._eval[s.id] = self._bridge_eval(s)
+
+    def _build_sensors(self) -> None:
+        scn = self.scenario
+        L = self.beam.length
+        self._eval: dict[str, object] = {}
+        self._bind_bridge_sensors()
         veh = {v.id: (i, r.model) for i, (v, r) in enumerate(zip(scn.vehicles, self.runs))}
         self.sensors: list[SensorInfo] = []
         self._chains: dict[str, list[SignalChain]] = {}
-        self._eval: dict[str, object] = {}
         rate = 1.0 / self.dt
         for s in scn.sensors:
             seed = sensor_seed(self.seed, s.id)
@@ -388,7 +576,6 @@ class Simulation:
                 dims, channels = 1, ("value",)
                 chains = [SignalChain(rate, s.rate, 1, bias=s.bias, antialias=s.anti_alias,
                                       seed=seed, **noise, **adc)]
-                self._eval[s.id] = self._bridge_eval(s)
             else:
                 iv, model = veh[vehicle]
                 if s.type == "body_accelerometer":
@@ -442,6 +629,10 @@ class Simulation:
         if col is None:
             return lambda rows: rows.dot("q", coef)[:, None]
         tab = self._static
+        if self._thermal is not None:
+            # E(T): static influence lines and the modes' static share both scale as 1/r
+            return lambda rows: (rows.dot("q", coef)
+                                 + rows.correction(tab)[:, col] / self._ratio)[:, None]
         return lambda rows: (rows.dot("q", coef) + rows.correction(tab)[:, col])[:, None]
 
     @staticmethod
@@ -534,6 +725,9 @@ class Simulation:
                               contact_force=st.contact_force[None],
                               active=np.array([st.active]), liftoff=st.liftoff[None])
               for st in s.vehicle_states]
+        if self.streaming:
+            return _Rows(np.array([self.time]), s.q[None], s.qd[None], s.qdd[None], [],
+                         loads=vs)
         return _Rows(np.array([self.time]), s.q[None], s.qd[None], s.qdd[None], vs)
 
     def current_history(self):
@@ -545,7 +739,7 @@ class Simulation:
                              x=np.array([st.x]), contact_x=st.contact_x[None],
                              contact_force=st.contact_force[None], liftoff=st.liftoff[None],
                              on_bridge=np.array([st.on_bridge]), active=np.array([st.active]))
-              for st in s.vehicle_states]
+              for st in s.vehicle_states] if not self.streaming else []
         return History(np.array([self.time]), s.q[None].copy(), s.qd[None].copy(),
                        s.qdd[None].copy(), vs)
 
@@ -569,76 +763,132 @@ class Simulation:
         return out
 
     # -- stepping --------------------------------------------------------------------
+    @property
+    def streaming(self) -> bool:
+        """True if vehicles come and go as a stream (traffic): solver rows then carry only
+        the live vehicles, none of them with sensors."""
+        return self._traffic is not None
+
+    def _history_rows(self, h) -> _Rows:
+        if self.streaming:
+            return _Rows(h.t, h.q, h.qd, h.qdd, [], loads=h.vehicles)
+        return _Rows(h.t, h.q, h.qd, h.qdd, h.vehicles)
+
     def advance(self, n_steps: int) -> Batch:
         """Advance up to ``n_steps`` solver steps (never past the scenario's end); return the
         samples of steps ``(step_count, step_count + n]`` (plus step 0 on the first call).
-        The solver's own rows of those steps stay in :attr:`solver_history`."""
+        The solver's own rows of those steps stay in :attr:`solver_history`. With monitoring
+        sections the steps are cut where a damage change or a new E ratio takes effect (at
+        fixed steps, so the results do not depend on ``n_steps``)."""
         n = int(min(max(int(n_steps), 0), self.steps_left))
         batch = Batch(step0=self.step_count, step1=self.step_count + n)
-        parts = []
+        out = {info.id: ([], [], []) for info in self.sensors}
+        first_step = None
         if self._pending0:
-            parts.append((0, self._current_rows()))
+            self._sample(0, self._current_rows(), out)
+            first_step = 0
             self._pending0 = False
         self.solver_history = None
-        if n:
-            h = self.solver_history = self.solver.advance(n)
-            parts.append((self.step_count + 1, _Rows(h.t, h.q, h.qd, h.qdd, h.vehicles)))
-            for iv, vh in enumerate(h.vehicles):
-                if vh.liftoff.any():
-                    names = [w.name for w in self.runs[iv].model.wheels]
-                    for j in np.flatnonzero(vh.liftoff.any(axis=0)):
-                        self._liftoff.add(f"{self.vehicle_ids[iv]}/{names[j]}")
-        if not parts:  # nothing to do: empty samples
+        monitored = self.scenario.monitoring
+        hists = []
+        done = 0
+        while done < n:
+            m = self._segment(n - done) if monitored else n - done
+            h = self.solver.advance(m)
+            hists.append(h)
+            self._note_liftoff(h)
+            if first_step is None:
+                first_step = self.step_count + 1
+            self._sample(self.step_count + 1, self._history_rows(h), out)
+            self.step_count += m
+            done += m
+        if hists:
+            self.solver_history = hists[0] if len(hists) == 1 else self._concat(hists)
+        if first_step is None:  # nothing to do: empty samples
             for info in self.sensors:
                 batch.sensors[info.id] = SensorSamples(np.empty(0), np.empty((0, info.dims)),
                                                        np.empty((0, info.dims)))
+            if monitored and self._has_truth_stream:
+                batch.truth = SensorSamples(np.empty(0), np.empty((0, 3)), np.empty((0, 3)))
             return batch
-        first_step = parts[0][0]
-        out = {info.id: ([], [], []) for info in self.sensors}
-        for start, rows in parts:
-            # every chain of every sensor at once (one filter call per anti-alias design);
-            # a vehicle's sensors only while it is active (no stream before it starts or
-            # after it retires: a force dropping to 0 would ring through the filter)
-            chains, chunks, grouped, partial = [], [], [], []
-            for info in self.sensors:
-                values = self._eval[info.id](rows)
-                if not np.all(np.isfinite(values)):
-                    self._non_finite(info, rows, values)
-                active = None if info.vehicle is None else \
-                    rows.vehicles[self.vehicle_ids.index(info.vehicle)].active
-                if active is not None and not active.all():
-                    partial.append((info, values, np.asarray(active, bool)))
-                    continue
-                grouped.append(info)
-                col = 0
-                for chain in self._chains[info.id]:
-                    chains.append(chain)
-                    chunks.append(values[:, col:col + chain.dims])
-                    col += chain.dims
-            results = iter(process_chains(chains, chunks))
-            res_by = {info.id: [next(results) for _ in self._chains[info.id]] for info in grouped}
-            for info, values, active in partial:
-                res_by[info.id] = _process_while(self._chains[info.id], values, active)
-            for info in self.sensors:
-                res = res_by[info.id]
-                for _, m, _ in res:
-                    if not np.all(np.isfinite(m)):
-                        raise ConfigError(f"scenario {self.name}: sensor {info.id}: its "
-                                          "measured values are not finite (check its noise, "
-                                          "bias and adc settings)")
-                ts, meas, clean = out[info.id]
-                ts.append((start + res[-1][0]) * self.dt)
-                meas.append(np.hstack([m for _, m, _ in res]))
-                clean.append(np.hstack([c for _, _, c in res]))
         for info in self.sensors:
             ts, meas, clean = out[info.id]
             batch.sensors[info.id] = SensorSamples(np.concatenate(ts), np.vstack(meas),
                                                    np.vstack(clean))
-        last = self.step_count + n
+        last = self.step_count
+        if monitored and self._has_truth_stream:
+            batch.truth = self._truth_samples(first_step, last)
         k0 = -(-first_step // self._clock_dec)
         batch.clock_t = np.arange(k0 * self._clock_dec, last + 1, self._clock_dec) * self.dt
-        self.step_count = last
         return batch
+
+    @property
+    def _has_truth_stream(self) -> bool:
+        scn = self.scenario
+        return scn.environment is not None or scn.damage is not None
+
+    def _note_liftoff(self, h) -> None:
+        if self.streaming:
+            ids = getattr(h, "run_ids", ())
+            for iv, vh in zip(ids, h.vehicles):
+                if vh.liftoff.any():
+                    self._liftoff.add(f"traffic vehicle {iv}")
+            return
+        for iv, vh in enumerate(h.vehicles):
+            if vh.liftoff.any():
+                names = [w.name for w in self.runs[iv].model.wheels]
+                for j in np.flatnonzero(vh.liftoff.any(axis=0)):
+                    self._liftoff.add(f"{self.vehicle_ids[iv]}/{names[j]}")
+
+    def _concat(self, hists):
+        """One History of consecutive ones (vehicles: the fixed ones; none when streaming)."""
+        from vbi_ros.physics.solver import History, VehicleHistory
+        cat = np.concatenate
+        vs = []
+        if not self.streaming:
+            for iv in range(len(hists[0].vehicles)):
+                parts = [h.vehicles[iv] for h in hists]
+                vs.append(VehicleHistory(**{f: cat([getattr(p, f) for p in parts])
+                                            for f in VehicleHistory.__dataclass_fields__}))
+        return History(cat([h.t for h in hists]), cat([h.q for h in hists]),
+                       cat([h.qd for h in hists]), cat([h.qdd for h in hists]), vs)
+
+    def _sample(self, start: int, rows, out: dict) -> None:
+        """Every sensor's samples of ``rows`` (solver steps from ``start``) appended to
+        ``out``: every chain of every sensor at once (one filter call per anti-alias
+        design); a vehicle's sensors only while it is active (no stream before it starts or
+        after it retires: a force dropping to 0 would ring through the filter)."""
+        chains, chunks, grouped, partial = [], [], [], []
+        for info in self.sensors:
+            values = self._eval[info.id](rows)
+            if not np.all(np.isfinite(values)):
+                self._non_finite(info, rows, values)
+            active = None if info.vehicle is None else \
+                rows.vehicles[self.vehicle_ids.index(info.vehicle)].active
+            if active is not None and not active.all():
+                partial.append((info, values, np.asarray(active, bool)))
+                continue
+            grouped.append(info)
+            col = 0
+            for chain in self._chains[info.id]:
+                chains.append(chain)
+                chunks.append(values[:, col:col + chain.dims])
+                col += chain.dims
+        results = iter(process_chains(chains, chunks))
+        res_by = {info.id: [next(results) for _ in self._chains[info.id]] for info in grouped}
+        for info, values, active in partial:
+            res_by[info.id] = _process_while(self._chains[info.id], values, active)
+        for info in self.sensors:
+            res = res_by[info.id]
+            for _, m, _ in res:
+                if not np.all(np.isfinite(m)):
+                    raise ConfigError(f"scenario {self.name}: sensor {info.id}: its "
+                                      "measured values are not finite (check its noise, "
+                                      "bias and adc settings)")
+            ts, meas, clean = out[info.id]
+            ts.append((start + res[-1][0]) * self.dt)
+            meas.append(np.hstack([m for _, m, _ in res]))
+            clean.append(np.hstack([c for _, _, c in res]))
 
     def _non_finite(self, info, rows, values) -> None:
         """Raise ConfigError: the solution went non-finite (a numerically unstable run)."""
@@ -661,31 +911,48 @@ class Simulation:
         lift = sorted(self._liftoff)
         self._liftoff = set()
         clipped = {sid: sum(c.n_clipped for c in ch) for sid, ch in self._chains.items()}
-        return {"vehicles_on_bridge": sum(1 for s in states if s.on_bridge),
-                "liftoff_wheels": lift,
-                "clipped_samples": {k: v for k, v in clipped.items() if v}}
+        out = {"vehicles_on_bridge": sum(1 for s in states if s.on_bridge),
+               "liftoff_wheels": lift,
+               "clipped_samples": {k: v for k, v in clipped.items() if v}}
+        if self.scenario.monitoring:
+            out["damage_state"] = int(self.damage_state_at(self.step_count))
+            out["modulus_ratio"] = float(self.modulus_ratio_at(self.step_count))
+            if self._traffic is not None:
+                out["vehicles_total"] = self._traffic.count
+        return out
 
     # -- ground truth ----------------------------------------------------------------
     def intact_omega(self) -> np.ndarray:
         """Natural frequencies (rad/s) of the bridge without its cracks: the damaged ones when
         there are no cracks, else computed once per bridge definition in a process."""
         if self._intact_omega is None:
-            self._intact_omega = (np.array(self.modes.omega, float) if not self.beam.cracks
+            self._intact_omega = (np.array(self.base_modes.omega, float)
+                                  if not self.base_beam.cracks
                                   else _intact_omega(self.scenario))
         return self._intact_omega
 
-    def ground_truth(self) -> dict:
-        """Labels for damage-detection pipelines (JSON-ready)."""
+    def ground_truth(self, state: int | None = None) -> dict:
+        """Labels for damage-detection pipelines (JSON-ready). With a damage timeline:
+        those of damage ``state`` (default: the one in force now), with ``damage_state``,
+        ``t_effective_s`` (when it takes effect, sim s) and the whole ``damage_timeline``.
+        Frequencies are at the reference temperature; with an environment, every frequency
+        at time t is ``sqrt(E(T(t))/E_ref)`` times them (``frequency_scale``; the state
+        stream /vbi/ground_truth/state carries E/E_ref)."""
         scn = self.scenario
+        if state is None:
+            state = int(self.damage_state_at(self.step_count)) if self.timeline is not None \
+                else 0
+        beam, modes = self._state_beam_modes(state) if self.timeline is not None else \
+            (self.beam, self.modes)
         cracks = []
-        for c in self.beam.cracks:
-            h = self.beam.height(c.x)
+        for c in beam.cracks:
+            h = beam.height(c.x)
             cracks.append({"x": float(c.x),
                            "depth": None if c.depth is None else float(c.depth),
                            "flexibility": float(c.flexibility),
                            "section_height": None if h is None else float(np.ravel(h)[0])})
-        om_d, om_i = self.modes.omega, self.intact_omega()
-        return {
+        om_d, om_i = modes.omega, self.intact_omega()
+        gt = {
             "scenario_name": self.name,
             "damaged": bool(cracks),
             "cracks": cracks,
@@ -694,13 +961,13 @@ class Simulation:
             "frequencies_intact_hz": [float(v) for v in om_i / (2 * np.pi)],
             "omega_damaged_rad_s": [float(v) for v in om_d],
             "omega_intact_rad_s": [float(v) for v in om_i],
-            "bridge_length": float(self.beam.length),
-            "supports": [float(s) for s in self.beam.supports],
+            "bridge_length": float(beam.length),
+            "supports": [float(s) for s in beam.supports],
             "vehicles": [v.model_dump(mode="json") for v in scn.vehicles],
             # when each vehicle exists (its sensor streams run exactly then), s
             "vehicle_activity": {
                 vid: {"from_s": max(0.0, float(r.start_time)),
-                      "until_s": float(r.end_time(self.beam.length))}
+                      "until_s": float(r.end_time(beam.length))}
                 for vid, r in zip(self.vehicle_ids, self.runs)},
             "sensors": [{"id": s.id, "type": s.type, "rate_hz": s.rate,
                          "x": getattr(s.spec, "x", None), "vehicle": s.vehicle,
@@ -711,13 +978,37 @@ class Simulation:
             "road_seed": self._road_seed,
             "sim_epoch": self.epoch,
             "dt": self.dt,
-            "duration": self.duration,
+            "duration": None if scn.unbounded else self.duration,
             # the solver kernel: "numba" and "numpy" agree to round-off, not bit for bit
             "solver_backend": self.solver.backend,
             "warnings": list(self.warnings),
             "derived": scn.derived(),
             "scenario": scn.resolved_dict(),
         }
+        if scn.monitoring:
+            gt.update(self._monitoring_truth(state))
+        return gt
+
+    def _monitoring_truth(self, state: int) -> dict:
+        scn = self.scenario
+        out: dict = {"seeds": {k: str(v) for k, v in self.seeds.items()},
+                     "unbounded": scn.unbounded, "start_hour": scn.start_hour}
+        if self.timeline is not None:
+            t_eff = 0.0 if state == 0 else float(self._change_steps[state - 1] * self.dt)
+            out.update(damage_state=state, t_effective_s=t_eff,
+                       damage_timeline=[dict(d, t_effective_s=0.0 if d["index"] == 0 else
+                                             float(self._change_steps[d["index"] - 1] * self.dt))
+                                        for d in self.timeline.describe()])
+        if self._thermal is not None:
+            th = self._thermal
+            out["environment"] = {"k_E_per_K": th.k_E, "T_ref_C": th.T_ref,
+                                  "update_s": th.update_steps * self.dt,
+                                  "modulus": "E(T) = E_ref (1 + k_E (T - T_ref))"}
+            out["frequency_scale"] = "sqrt(E(T)/E_ref)"
+        if self._traffic is not None:
+            out["traffic"] = {"lanes": [ln.name for ln in self._traffic.lanes],
+                              "approach_length": self._traffic.approach}
+        return out
 
 
 __all__ = ["Simulation", "SensorSamples", "SensorInfo", "Batch", "ODOM_CHANNELS"]
