@@ -206,7 +206,7 @@ def test_several_problems_one_line_each():
     ("vehicles.0.speed=true", "vehicles[0].speed: must be a number, got true"),
     ("vehicles.0.speed=.inf", "vehicles[0].speed: must be a finite number, got inf"),
     ("seed=1.5", "seed: must be an integer, got 1.5"),
-    ("solver.duration=abc", "solver.duration: must be a number, got 'abc'"),
+    ("solver.duration=abc", "solver.duration: 'abc' is not a time: give seconds (86400), a number with a unit s, min, h or d (24h, 90min), or 'unbounded'"),
     ("solver.gamma=0.4", "solver.gamma: must be >= 0.5, got 0.4"),
     ("solver.beta=0.6", "solver.beta: must be <= 0.5, got 0.6"),
     ("bridge.damping=[0.02, 1.5]", "bridge.damping[1]: must be < 1, got 1.5"),

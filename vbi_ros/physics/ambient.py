@@ -56,7 +56,6 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.signal import oaconvolve
 
 from vbi_ros.physics._numeric import composite_gauss
 from vbi_ros.physics.modal_basis import ModalBasis
@@ -260,6 +259,7 @@ class AmbientLoad:
             nprev = -(-(nh - 1) // BLOCK)
             w = np.concatenate([self._white(b - j) for j in range(nprev, -1, -1)])
             w = w[len(w) - BLOCK - (nh - 1):]
+            from scipy.signal import oaconvolve  # lazy: importing the module stays light
             p = self._sigma * oaconvolve(w, self._h[:, None], mode="valid", axes=0)
         # F = p Gamma^T summed source by source in a fixed order (no BLAS: the same bits on any
         # machine and BLAS build, and no thread start-up cost for these thin products)

@@ -57,7 +57,6 @@ import math
 from dataclasses import dataclass, field, replace
 
 import numpy as np
-from scipy.signal import lfilter
 
 from vbi_ros.physics._numeric import finite as _finite
 from vbi_ros.physics.beam import Beam, HaunchPiece, Piece, Support, TabulatedPiece, UniformPiece
@@ -258,6 +257,7 @@ class TemperatureModel:
             x = np.empty(_KNOTS_PER_BLOCK + 1)
             x[0] = x0
             # exact OU transition per knot interval: x[i+1] = a x[i] + s e[i]
+            from scipy.signal import lfilter  # lazy: importing the module stays light
             x[1:] = lfilter([s], [1.0, -a], e, zi=[a * x0])[0]
             cache[k] = x
             x0 = x[-1]

@@ -18,7 +18,6 @@ import numpy as np
 from vbi_ros.physics import ambient as pa
 from vbi_ros.physics import damage as pd
 from vbi_ros.physics import environment as pe
-from vbi_ros.physics import traffic as pt
 from vbi_ros.physics.solver import VehicleRun
 from vbi_ros.physics.vehicles import SprungMass, Truck7DOF
 from vbi_ros.sim import build
@@ -58,6 +57,7 @@ class TrafficSource:
     """
 
     def __init__(self, scn, seed: int):
+        from vbi_ros.physics import traffic as pt  # scipy.stats: only with traffic
         tr = scn.traffic
         self.approach = float(tr.approach_length)
         self.lanes = tr.physics_lanes(scn.start_hour)
@@ -66,10 +66,10 @@ class TrafficSource:
         v_min = min(_slowest(t) for ln in self.lanes for t in ln.fleet.templates)
         self.lookahead = self.approach / v_min + 1.0
         self._drawn_to = 0.0
-        self._pending: list[tuple[float, pt.Arrival, VehicleRun]] = []
+        self._pending: list[tuple] = []   # (start time, Arrival, VehicleRun)
         self.count = 0
 
-    def runs_until(self, t: float) -> list[tuple[pt.Arrival, VehicleRun]]:
+    def runs_until(self, t: float) -> list[tuple]:
         """Runs starting before ``t`` (s) not returned before, in start order."""
         horizon = t + self.lookahead
         if horizon > self._drawn_to:
@@ -111,7 +111,7 @@ def road_extent(scn, runs, traffic: TrafficSource | None, margin: float = 5.0
 
 def _slowest(tpl) -> float:
     d = tpl.speed
-    lo = d.value if isinstance(d, pt.Fixed) else d.low
+    lo = getattr(d, "value", None) if d.low is None else d.low
     if lo is None or not lo > 0:
         raise ValueError(f"template {tpl.name!r}: traffic needs a slowest speed; give its "
                          "speed distribution low > 0 (m/s)")
@@ -122,7 +122,7 @@ def _model_kind(kind: str, params: dict):
     return Truck7DOF(**params) if kind == "truck7dof" else SprungMass(**params)
 
 
-def _model(a: pt.Arrival):
+def _model(a):
     return _model_kind(a.kind, a.params)
 
 

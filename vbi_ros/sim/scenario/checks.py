@@ -290,7 +290,12 @@ def _monitoring_problems(scn) -> list[tuple[tuple, str]]:
     br = scn.bridge
     L = br.length
     unbounded = scn.unbounded
-    end = math.inf if unbounded else scn.duration_s
+    if unbounded:
+        end = math.inf
+    elif isinstance(scn.solver.duration, AfterLastVehicle) and not scn.vehicles:
+        return errs + (scn.traffic.check(scn.start_hour) if scn.traffic is not None else [])
+    else:
+        end = scn.duration_s
     if scn.traffic is not None:
         errs += scn.traffic.check(scn.start_hour)
     if scn.damage is not None:

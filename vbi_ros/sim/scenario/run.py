@@ -29,7 +29,7 @@ def parse_duration(value: Any) -> Any:
         return UNBOUNDED
     m = _DURATION_RE.fullmatch(text)
     if m is None or m.group(2) not in _UNITS:
-        raise ValueError(f"duration {value!r} is not a time: give seconds (86400), a number "
+        raise ValueError(f"{value!r} is not a time: give seconds (86400), a number "
                          "with a unit s, min, h or d (24h, 90min), or 'unbounded'")
     return float(m.group(1)) * _UNITS[m.group(2)]
 

@@ -8,7 +8,6 @@ from typing import Annotated, Literal, Union
 
 from pydantic import Field, model_validator
 
-from vbi_ros.physics import traffic as pt
 from vbi_ros.sim.scenario.fields import Float, NonNegFloat, PosFloat, _Model
 
 Name = Annotated[str, Field(pattern=r"^[A-Za-z][A-Za-z0-9_]*$", max_length=64)]
@@ -52,26 +51,40 @@ class Distribution(_Model):
 
     def physics(self):
         if self.dist == "fixed":
-            return pt.Fixed(self.value)
+            return _pt().Fixed(self.value)
         if self.dist == "normal":
-            return pt.Normal(self.mean, self.std, self.low, self.high)
+            return _pt().Normal(self.mean, self.std, self.low, self.high)
         if self.dist == "lognormal":
-            return pt.LogNormal(self.mean, self.std, self.low, self.high)
-        return pt.Uniform(self.low, self.high)
+            return _pt().LogNormal(self.mean, self.std, self.low, self.high)
+        return _pt().Uniform(self.low, self.high)
 
 
 def _dist_dict(d) -> dict:
     """A physics distribution as the scenario writes it (for the defaults)."""
-    if isinstance(d, pt.Fixed):
+    if isinstance(d, _pt().Fixed):
         return {"dist": "fixed", "value": d.value}
-    if isinstance(d, pt.Normal):
+    if isinstance(d, _pt().Normal):
         return {"dist": "normal", "mean": d.mu, "std": d.std, "low": d.low, "high": d.high}
-    if isinstance(d, pt.LogNormal):
+    if isinstance(d, _pt().LogNormal):
         return {"dist": "lognormal", "mean": d.mu_x, "std": d.std, "low": d.low, "high": d.high}
     return {"dist": "uniform", "low": d.low, "high": d.high}
 
 
-_CAR, _TRUCK = pt.CarTemplate(), pt.TruckTemplate()
+def _pt():
+    """vbi_ros.physics.traffic, imported when first needed (it builds its default
+    distributions with scipy.stats at import: a scenario without traffic never pays that)."""
+    from vbi_ros.physics import traffic
+    return traffic
+
+
+def _default(cls: str, name: str):
+    """A default of a physics template (``"CarTemplate"``, ``"TruckTemplate"``): the one
+    home of the defaults is vbi_ros.physics.traffic."""
+    return lambda: getattr(_pt(), cls).__dataclass_fields__[name].default
+
+
+def _default_dist(cls: str, name: str):
+    return lambda: Distribution(**_dist_dict(_default(cls, name)()))
 
 
 class CarTemplate(_Model):
@@ -79,17 +92,17 @@ class CarTemplate(_Model):
 
     type: Literal["car"] = Field(description="Template kind.")
     name: Name = Field(description="Template name (the fleet weights refer to it).")
-    gross_mass: Distribution = Field(default=Distribution(**_dist_dict(_CAR.gross_mass)),
-                                     description="Gross mass, kg.")
-    speed: Distribution = Field(default=Distribution(**_dist_dict(_CAR.speed)),
-                                description="Speed, m/s.")
-    unsprung_fraction: Float = Field(default=_CAR.unsprung_fraction, gt=0, lt=1,
+    gross_mass: Distribution = Field(default_factory=_default_dist("CarTemplate", "gross_mass"),
+                                     description="Gross mass, kg (default: docs/monitoring.md).")
+    speed: Distribution = Field(default_factory=_default_dist("CarTemplate", "speed"),
+                                description="Speed, m/s (default: docs/monitoring.md).")
+    unsprung_fraction: Float = Field(default_factory=_default("CarTemplate", "unsprung_fraction"), gt=0, lt=1,
                                      description="Share of the mass below the suspension.")
-    body_frequency: PosFloat = Field(default=_CAR.body_frequency,
+    body_frequency: PosFloat = Field(default_factory=_default("CarTemplate", "body_frequency"),
                                      description="Body bounce frequency, Hz.")
-    body_damping_ratio: NonNegFloat = Field(default=_CAR.body_damping_ratio,
+    body_damping_ratio: NonNegFloat = Field(default_factory=_default("CarTemplate", "body_damping_ratio"),
                                             description="Suspension damping ratio.")
-    tyre_stiffness_per_kg: PosFloat = Field(default=_CAR.tyre_stiffness_per_kg,
+    tyre_stiffness_per_kg: PosFloat = Field(default_factory=_default("CarTemplate", "tyre_stiffness_per_kg"),
                                             description="Tyre stiffness per kg of gross mass, N/m/kg.")
 
     @model_validator(mode="after")
@@ -97,8 +110,8 @@ class CarTemplate(_Model):
         _physics(self.physics)
         return self
 
-    def physics(self) -> pt.CarTemplate:
-        return pt.CarTemplate(self.name, self.gross_mass.physics(), self.speed.physics(),
+    def physics(self):
+        return _pt().CarTemplate(self.name, self.gross_mass.physics(), self.speed.physics(),
                               self.unsprung_fraction, self.body_frequency,
                               self.body_damping_ratio, self.tyre_stiffness_per_kg)
 
@@ -108,10 +121,11 @@ class TruckTemplate(_Model):
 
     type: Literal["truck"] = Field(description="Template kind.")
     name: Name = Field(description="Template name (the fleet weights refer to it).")
-    gross_mass: Distribution = Field(default=Distribution(**_dist_dict(_TRUCK.gross_mass)),
-                                     description="Gross mass, kg.")
-    speed: Distribution = Field(default=Distribution(**_dist_dict(_TRUCK.speed)),
-                                description="Speed, m/s.")
+    gross_mass: Distribution = Field(
+        default_factory=_default_dist("TruckTemplate", "gross_mass"),
+        description="Gross mass, kg (default: docs/monitoring.md).")
+    speed: Distribution = Field(default_factory=_default_dist("TruckTemplate", "speed"),
+                                description="Speed, m/s (default: docs/monitoring.md).")
     base: dict[str, Float] = Field(default={}, description=(
         "Truck7DOF keywords (unscaled) replacing the Table 3 truck's (physics names)."))
 
@@ -120,8 +134,8 @@ class TruckTemplate(_Model):
         _physics(self.physics)
         return self
 
-    def physics(self) -> pt.TruckTemplate:
-        return pt.TruckTemplate(self.name, self.gross_mass.physics(), self.speed.physics(),
+    def physics(self):
+        return _pt().TruckTemplate(self.name, self.gross_mass.physics(), self.speed.physics(),
                                 tuple(sorted(self.base.items())))
 
 
@@ -191,13 +205,13 @@ class Lane(_Model):
                              + (f" (got {', '.join(given)})" if given else ""))
         return self
 
-    def rate_profile(self, start_hour: float) -> pt.RateProfile:
+    def rate_profile(self, start_hour: float):
         if self.rate is not None:
-            return pt.RateProfile(rate=self.rate, start_hour=start_hour)
+            return _pt().RateProfile(rate=self.rate, start_hour=start_hour)
         if self.hourly is not None:
-            return pt.RateProfile(hourly=tuple(self.hourly), start_hour=start_hour)
+            return _pt().RateProfile(hourly=tuple(self.hourly), start_hour=start_hour)
         rows = tuple(self.table) if self.table is not None else read_rate_csv(self.csv)
-        return pt.RateProfile(table=rows, start_hour=start_hour)
+        return _pt().RateProfile(table=rows, start_hour=start_hour)
 
 
 class Traffic(_Model):
@@ -211,7 +225,7 @@ class Traffic(_Model):
         "Each vehicle starts this far before the deck (m), in static equilibrium, and is "
         "retired this far past it."))
 
-    def physics_lanes(self, start_hour: float) -> list[pt.Lane]:
+    def physics_lanes(self, start_hour: float) -> list:
         """The lanes as physics objects (checks them)."""
         tpl = {t.name: t.physics() for t in self.templates}
         return [_lane_physics(ln, tpl, start_hour) for ln in self.lanes]
@@ -263,15 +277,15 @@ def _one_line(exc: Exception) -> str:
     return " ".join(str(exc).split())
 
 
-def _fleet(ln: Lane, tpl: dict) -> pt.Fleet:
+def _fleet(ln: Lane, tpl: dict):
     if not ln.fleet:
         raise ValueError("fleet: give at least one template weight")
     names = list(ln.fleet)
-    return pt.Fleet(tuple(tpl[n] for n in names), tuple(ln.fleet[n] for n in names))
+    return _pt().Fleet(tuple(tpl[n] for n in names), tuple(ln.fleet[n] for n in names))
 
 
-def _lane_physics(ln: Lane, tpl: dict, start_hour: float) -> pt.Lane:
-    return pt.Lane(ln.name, ln.direction, ln.rate_profile(start_hour), _fleet(ln, tpl),
+def _lane_physics(ln: Lane, tpl: dict, start_hour: float):
+    return _pt().Lane(ln.name, ln.direction, ln.rate_profile(start_hour), _fleet(ln, tpl),
                    ln.min_headway, ln.no_overtaking)
 
 
