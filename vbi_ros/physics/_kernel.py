@@ -249,11 +249,14 @@ class VehicleTable(NamedTuple):
 class ChunkTable(NamedTuple):
     """What depends only on time, per chunk row: ``P`` (B, nder, n_points, n) mode values
     (and slopes, curvatures) at the contact points, ``R`` (3, B, nw) road elevation m, slope,
-    curvature 1/m under each wheel, ``on`` (B, n_points) point on the deck."""
+    curvature 1/m under each wheel, ``on`` (B, n_points) point on the deck, ``F`` (B, n) the
+    external modal force on the right side of the modal equations (or (0, n): none; then no
+    arithmetic is done with it, so the bits are those without the input)."""
 
     P: np.ndarray
     R: np.ndarray
     on: np.ndarray
+    F: np.ndarray
 
 
 class State(NamedTuple):
@@ -314,10 +317,11 @@ def _point_coefficients(veh: VehicleTable, wact: np.ndarray, vact: np.ndarray, c
 
 @_inline
 def _free_vibration(k0: int, k1: int, i0: int, nk: Newmark, modal: ModalTable, st: State,
-                    rows: Rows) -> None:
-    """Rows ``k0 .. k1-1`` with no vehicle active: free vibration of the modes, vehicles
-    frozen (the general step with every load term zero: the same operations on what is left,
-    the same bits)."""
+                    rows: Rows, Fx: np.ndarray) -> None:
+    """Rows ``k0 .. k1-1`` with no vehicle active: the modes under the external force ``Fx``
+    only (free vibration when it is empty), vehicles frozen (the general step with every
+    load term zero: the same operations on what is left, the same bits)."""
+    hasF = Fx.shape[0] > 0
     dt, h1, h2, cc, ck = nk
     c_b, k_b, Dinv = modal
     q, qd, qdd, y, yd, ydd, F = st
@@ -328,7 +332,10 @@ def _free_vibration(k0: int, k1: int, i0: int, nk: Newmark, modal: ModalTable, s
         for i in range(n):
             d = q[i] + dt * qd[i] + h1 * qdd[i]
             v = qd[i] + h2 * qdd[i]
-            a = Dinv[i] * -(c_b[i] * v + k_b[i] * d)
+            if hasF:
+                a = Dinv[i] * (-(c_b[i] * v + k_b[i] * d) + Fx[k, i])
+            else:
+                a = Dinv[i] * -(c_b[i] * v + k_b[i] * d)
             q[i] = d + ck * a
             qd[i] = v + cc * a
             qdd[i] = a
@@ -412,8 +419,9 @@ def _woodbury_factor(P: np.ndarray, k: int, idx: np.ndarray, m: int, slope: bool
 @_inline
 def _predict(nk: Newmark, modal: ModalTable, veh: VehicleTable, vact: np.ndarray, st: State,
              dq: np.ndarray, vq: np.ndarray, rq: np.ndarray, yb: np.ndarray, dy: np.ndarray,
-             vy: np.ndarray, ay: np.ndarray, wl: np.ndarray) -> None:
-    """Newmark predictor (``dq``, ``vq``, ``dy``, ``vy``), the modal residual ``rq`` and
+             vy: np.ndarray, ay: np.ndarray, wl: np.ndarray, Fx: np.ndarray, k: int) -> None:
+    """Newmark predictor (``dq``, ``vq``, ``dy``, ``vy``), the modal residual ``rq`` (with
+    the external modal force of row ``k`` when ``Fx`` is not empty) and
     ``yb = D^-1 rq``, each vehicle's acceleration at zero deck load ``ay = A^-1 (g - C vy -
     K dy)`` and per wheel ``wl = L_j . ay``."""
     dt, h1, h2, cc, ck = nk
@@ -421,10 +429,13 @@ def _predict(nk: Newmark, modal: ModalTable, veh: VehicleTable, vact: np.ndarray
     q, qd, qdd, y, yd, ydd, F = st
     off, blk, ag, AiC, AiK = veh.off, veh.blk, veh.ag, veh.AiC, veh.AiK
     wveh, lg, LC, LK = veh.wveh, veh.lg, veh.LC, veh.LK
+    hasF = Fx.shape[0] > 0
     for i in range(q.shape[0]):
         dq[i] = q[i] + dt * qd[i] + h1 * qdd[i]
         vq[i] = qd[i] + h2 * qdd[i]
         rq[i] = -(c_b[i] * vq[i] + k_b[i] * dq[i])
+        if hasF:
+            rq[i] += Fx[k, i]
         yb[i] = Dinv[i] * rq[i]
     for i in range(y.shape[0]):
         dy[i] = y[i] + dt * yd[i] + h1 * ydd[i]
@@ -717,9 +728,10 @@ def run_steps(k0: int, k1: int, i0: int, chunk: ChunkTable, wact: np.ndarray, va
     modal work and the rank of the update scale with the points, not the wheels.
     ``chunk`` (:class:`ChunkTable`): mode value (nder = 1), slope (2: some wheel has a tyre
     damper or a rigid mass) and curvature (3: some wheel has a rigid mass) at every point
-    (the terms they would multiply are zero otherwise), the road and the points on the
-    deck; ``wact`` (nw,) / ``vact`` (nveh,) activity (1/0); ``nk`` (:class:`Newmark`),
-    ``modal`` (:class:`ModalTable`), ``veh`` (:class:`VehicleTable`).
+    (the terms they would multiply are zero otherwise), the road, the points on the
+    deck and the external modal force (none when empty); ``wact`` (nw,) / ``vact`` (nveh,)
+    activity (1/0); ``nk`` (:class:`Newmark`), ``modal`` (:class:`ModalTable`), ``veh``
+    (:class:`VehicleTable`).
 
     Each step first does the work that depends only on the geometry (mode values at the
     points: the Woodbury matrix and its LU factors) and on the predicted state, so the chain
@@ -729,7 +741,7 @@ def run_steps(k0: int, k1: int, i0: int, chunk: ChunkTable, wact: np.ndarray, va
     matrix (both exact; forcing one is for tests and benchmarks). Returns -1 on success,
     else the chunk row that was singular.
     """
-    P, R, onp = chunk
+    P, R, onp, Fx = chunk
     cc, ck = nk.cc, nk.ck
     Dinv = modal.Dinv
     slope = nder >= 2
@@ -747,7 +759,7 @@ def run_steps(k0: int, k1: int, i0: int, chunk: ChunkTable, wact: np.ndarray, va
     tw = np.empty(nw)
     _point_coefficients(veh, wact, vact, cc, ck, pact, sw, tw, C0, C1, C2)
     if nveh == 0 or vact.max() == 0.0:
-        _free_vibration(k0, k1, i0, nk, modal, st, rows)
+        _free_vibration(k0, k1, i0, nk, modal, st, rows, Fx)
         return -1
     dq = np.empty(n)
     vq = np.empty(n)
@@ -794,7 +806,7 @@ def run_steps(k0: int, k1: int, i0: int, chunk: ChunkTable, wact: np.ndarray, va
                                          U, K0, K1, K2, M, piv):
             return k
         # ---- predictor and the parts that need only the predicted state ----
-        _predict(nk, modal, veh, vact, st, dq, vq, rq, yb, dy, vy, ay, wl)
+        _predict(nk, modal, veh, vact, st, dq, vq, rq, yb, dy, vy, ay, wl, Fx, k)
         _project(P, k, idx, m, slope, curv, wood, dq, vq, yb, g0, g1, g2, v0, v1, e0, e1, e2)
         # ---- tyre forces and the point loads ----
         _tyre_forces(onp, k, R, veh, wact, curv, g0, g1, g2, v0, v1, dy, vy, S, Ft)

@@ -20,6 +20,8 @@ Derivation and checks: docs/vehicles.md.
 """
 from __future__ import annotations
 
+import bisect
+import heapq
 from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import NamedTuple
@@ -134,19 +136,34 @@ class VehicleHistory:
 @dataclass
 class History:
     """States after each of n steps: ``t`` (n,) s; bridge modal ``q``, ``qd``, ``qdd``
-    (n, n_modes); ``vehicles`` (list of :class:`VehicleHistory`, in run order)."""
+    (n, n_modes); ``vehicles`` (list of :class:`VehicleHistory`, in run order) and
+    ``run_ids`` their run ids (every run, or the live ones of a ``stream`` solver)."""
 
     t: np.ndarray
     q: np.ndarray
     qd: np.ndarray
     qdd: np.ndarray
     vehicles: list[VehicleHistory]
+    run_ids: np.ndarray | None = None
 
     def response(self, modes: ModalBasis, x, deriv: int = 0, of: str = "q") -> np.ndarray:
         """Bridge response (n_steps, len(x)) at positions ``x`` (m): ``deriv`` 0/1/2 of the mode
         shapes times ``of`` = "q" (deflection m / slope / curvature 1/m), "qd" (velocity) or
         "qdd" (acceleration m/s^2, gravity excluded)."""
         return modal_response(modes, x, getattr(self, _coord(of)), deriv)
+
+
+def _same_basis(a: ModalBasis, b: ModalBasis) -> bool:
+    """The same modes bit for bit: the same object, or BeamModes with equal omega and
+    piecewise data."""
+    if a is b:
+        return True
+    if not (isinstance(a, BeamModes) and isinstance(b, BeamModes)):
+        return False
+    pa, pb = a.pieces, b.pieces
+    return (np.asarray(a.omega).tobytes() == np.asarray(b.omega).tobytes()
+            and all(np.asarray(u).shape == np.asarray(v).shape
+                    and np.asarray(u).tobytes() == np.asarray(v).tobytes() for u, v in zip(pa, pb)))
 
 
 def _coord(of: str) -> str:
@@ -265,9 +282,9 @@ class CoupledSolver:
     """Steps the coupled bridge + vehicles system with Newmark-beta.
 
     modes : ModalBasis (mass-normalised, ``omega`` rad/s, ``shape(x, deriv)``)
-    vehicles : list of :class:`VehicleRun`
+    vehicles : list of :class:`VehicleRun` (more can be added later: :meth:`add_runs`)
     road : None (smooth) or an object with ``elevation/slope/curvature(x, track)`` (m, -, 1/m),
-        defined on the whole path including the approach and run-out (x < 0 and x > L)
+        defined where vehicles are active: the approach, the deck and the run-out
     damping : modal damping ratio, scalar or (n_modes,), each in [0, 1)
     dt : time step (s); beta, gamma : Newmark parameters (0 <= beta <= 1/2, 1/2 <= gamma <= 1)
     q0, qd0 : initial modal coordinates / rates (default 0)
@@ -278,11 +295,25 @@ class CoupledSolver:
         numba is installed, else numpy), "numpy" (the reference: dense LU of the whole
         effective matrix per step) or "numba"; both give the same results to round-off
         (tests/physics/test_solver_kernel.py)
+    stream : False (default): histories and :attr:`vehicle_states` list every run ever given
+        (in run order, as for a fixed list); True: only the runs *live* during the call
+        (``History.run_ids``, :attr:`live_ids`), so memory does not grow with the runs
+    modal_force : None or a callable ``f(k0, k1) -> (k1 - k0, n_modes)`` array: an external
+        modal force ``F_i(t_k)`` at step indices ``k0 .. k1-1`` (``t_k = k dt``) on the right
+        side of the modal equations (e.g. ``AmbientLoad.modal_forces``); queried once per
+        chunk of steps, in time order
+
+    Cost follows the deck: only *live* runs (those whose ``[start, end]`` overlaps the chunk
+    of steps being prepared, 16..4096 steps) are in the solver's tables and state; a run
+    joins when its start comes within the next chunk and leaves at the first chunk after it
+    became inactive. Which runs are live changes no arithmetic on the others: a fixed list
+    gives the same bits as with every run in the tables.
     """
 
     def __init__(self, modes: ModalBasis, vehicles: Sequence[VehicleRun] = (), road=None,
                  damping: float | np.ndarray = 0.0, dt: float = 1e-3, beta: float = 0.25,
-                 gamma: float = 0.5, q0=None, qd0=None, backend: str = "auto", kinks=()):
+                 gamma: float = 0.5, q0=None, qd0=None, backend: str = "auto", kinks=(), *,
+                 stream: bool = False, modal_force=None):
         if not isinstance(modes, ModalBasis):
             raise ValueError(f"modes must be a ModalBasis, got {type(modes).__name__}")
         if backend not in BACKENDS:
@@ -301,11 +332,10 @@ class CoupledSolver:
         for nm in ("elevation", "slope", "curvature"):
             if road is not None and not callable(getattr(road, nm, None)):
                 raise ValueError(f"road must be None or have elevation/slope/curvature(x, track); missing {nm}")
-        vehicles = list(vehicles)
-        for v in vehicles:
-            if not isinstance(v, VehicleRun):
-                raise ValueError(f"vehicles must be VehicleRun objects, got {type(v).__name__}")
-        self.modes, self.road, self.runs = modes, road, vehicles
+        if modal_force is not None and not callable(modal_force):
+            raise ValueError(f"modal_force must be None or a callable f(k0, k1), got {modal_force!r}")
+        self.stream = bool(stream)
+        self.modes, self.road = modes, road
         self.dt, self.beta, self.gamma = float(dt), float(beta), float(gamma)
         self.length = float(modes.length)
         om = np.asarray(modes.omega, float)
@@ -317,9 +347,127 @@ class CoupledSolver:
         if not np.all((zeta >= 0) & (zeta < 1)):
             raise ValueError("damping ratios must be in [0, 1)")
         self.omega, self.zeta, self.n_modes = om, zeta, n
+        self.omega_ref = om
+        self.stiffness_ratio = 1.0
         self._c_b, self._k_b = 2 * zeta * om, om**2
+        self._modal_force = modal_force
+        self._diag_q = np.arange(n)
+        self._empty = np.zeros(0)
 
-        # ---- vehicle DOF layout and wheel tables (all vehicles concatenated) ----
+        # ---- runs: all of them (ids = indices), the pending ones and the live ones ----
+        self.runs: list[VehicleRun] = []
+        self._ts: list[float] = []          # max(start_time, 0) per run, s
+        self._te: list[float] = []          # end_time per run, s
+        self._pending: list[tuple[float, int]] = []   # heap of (start, id) not yet live
+        self._frozen: dict[int, tuple[int, np.ndarray, np.ndarray, np.ndarray]] = {}
+        self._live = np.zeros(0, dtype=int)
+        self._step_index = 0
+        self._b0, self._chunk, self._refill = 0, 0, True
+        self.q = np.zeros(n) if q0 is None else np.array(q0, float).reshape(n)
+        self.qd = np.zeros(n) if qd0 is None else np.array(qd0, float).reshape(n)
+        self.qdd = np.zeros(n)
+        self.y, self.yd, self.ydd = np.zeros(0), np.zeros(0), np.zeros(0)
+        self.contact_force = np.zeros(0)
+        self._active = np.zeros(0, bool)
+        self._layout()
+        self._kink_setup(kinks)
+        self._started = False
+        self.add_runs(vehicles)
+        self._started = True
+
+        # ---- state ----
+        self._fill(0)
+        self._activate(0, force=True)
+        self._initial_acceleration()
+
+    # ------------------------------------------------------------------ runs
+    def add_runs(self, runs: Sequence[VehicleRun]) -> list[int]:
+        """Add vehicle runs; returns their ids (indices into :attr:`runs`, never reused).
+
+        A run joins the solver's tables when its start comes within the next chunk of steps,
+        so runs may be added long before they start, in any order.
+
+        Raises:
+            ValueError: not a :class:`VehicleRun`, or (after construction) a run that starts
+                before the current time (add runs ahead of their start).
+        """
+        runs = list(runs)
+        for r in runs:
+            if not isinstance(r, VehicleRun):
+                raise ValueError(f"vehicles must be VehicleRun objects, got {type(r).__name__}")
+        tol = 1e-9 * self.dt
+        t_now = self._step_index * self.dt
+        if self._started:
+            for r in runs:
+                if max(r.start_time, 0.0) < t_now - tol:
+                    raise ValueError(f"add_runs: a run starting at {max(r.start_time, 0.0):.6g} s "
+                                     f"is in the past (the solver is at {t_now:.6g} s); add runs "
+                                     "before they start")
+        ids = []
+        t_chunk_end = (self._b0 + self._chunk) * self.dt
+        for r in runs:
+            i = len(self.runs)
+            self.runs.append(r)
+            ts = max(r.start_time, 0.0)
+            self._ts.append(ts)
+            self._te.append(r.end_time(self.length))
+            heapq.heappush(self._pending, (ts, i))
+            for ev in self._run_kink_events(i, self._step_index):
+                bisect.insort(self._ev, ev, lo=self._iev)
+            if self._started and ts - tol <= t_chunk_end:
+                self._refill = True       # starts within the chunk already prepared
+            ids.append(i)
+        return ids
+
+    @property
+    def live_ids(self) -> np.ndarray:
+        """Ids of the runs now in the solver's tables (ascending)."""
+        return self._live.copy()
+
+    def _update_live(self, s0: int) -> None:
+        """The live set for the chunk from step ``s0``: drop the runs that are inactive and
+        past their end, add the pending ones that start within the longest chunk; on a change
+        rebuild the tables and carry the state of the runs that stay."""
+        dt, tol = self.dt, 1e-9 * self.dt
+        t0 = s0 * dt
+        horizon = (s0 + self._max_chunk()) * dt
+        old = [int(i) for i in self._live]
+        keep = [i for p, i in enumerate(old) if self._active[p] or self._te[i] + tol >= t0]
+        new = []
+        while self._pending and self._pending[0][0] - tol <= horizon:
+            new.append(heapq.heappop(self._pending)[1])
+        if len(keep) == len(old) and not new:
+            return
+        pos = {i: p for p, i in enumerate(old)}
+        off, wsl = self._off, self._wslice
+        y, yd, ydd, F, act = self.y, self.yd, self.ydd, self.contact_force, self._active
+        if not self.stream:
+            for i in set(old) - set(keep):
+                p = pos[i]
+                sl = slice(off[p], off[p + 1])
+                self._frozen[i] = (s0, y[sl].copy(), yd[sl].copy(), ydd[sl].copy())
+        self._live = np.array(sorted(keep + new), dtype=int)
+        self._layout()
+        self.y, self.yd, self.ydd = (np.zeros(self.n_vdof) for _ in range(3))
+        self.contact_force = np.zeros(self.n_wheels)
+        self._active = np.zeros(len(self._live), bool)
+        for p, i in enumerate(self._live):
+            q = pos.get(int(i))
+            if q is None:
+                continue
+            so, sn = slice(off[q], off[q + 1]), slice(self._off[p], self._off[p + 1])
+            self.y[sn], self.yd[sn], self.ydd[sn] = y[so], yd[so], ydd[so]
+            self.contact_force[self._wslice[p]:self._wslice[p + 1]] = F[wsl[q]:wsl[q + 1]]
+            self._active[p] = act[q]
+
+    def _max_chunk(self) -> int:
+        return 4096 if self._use_kernel else 512
+
+    def _layout(self) -> None:
+        """Vehicle DOF layout, wheel tables and (numba) kernel tables of the live runs."""
+        vehicles = [self.runs[int(i)] for i in self._live]
+        n = self.n_modes
+        self._live_pos = {int(i): p for p, i in enumerate(self._live)}
         self._off = np.cumsum([0] + [r.model.ndof for r in vehicles]).astype(int)
         N = int(self._off[-1])
         self.n_vdof = N
@@ -349,55 +497,140 @@ class CoupledSolver:
         self._Mv, self._Cv, self._Kv, self._gv = Mv, Cv, Kv, gv
         self._dof_veh = np.repeat(np.arange(len(vehicles)), np.diff(self._off))
         self._pure_force = not (np.any(self._wm > 0) or np.any(self._wk > 0) or N > 0)
-        self._t_start = np.array([max(r.start_time, 0.0) for r in vehicles])
-        self._t_end = np.array([r.end_time(self.length) for r in vehicles])
+        self._t_start = np.array([self._ts[int(i)] for i in self._live], float)
+        self._t_end = np.array([self._te[int(i)] for i in self._live], float)
         self._Ayy_cache: dict = {}
         self._wv2 = self._wv**2
-        self._diag_q = np.arange(n)
-        self._empty = np.zeros(0)
         self._A = np.empty((n + N, n + N), order="F")
         self._rhs = np.empty(n + N)
         self._chunk = int(max(16, min(512, 4_000_000 // max(1, 4 * n * max(nw, 1)))))
         if self._use_kernel:
             self._kernel_tables()
+        self._refill = True
 
-        self._kink_events(kinks)
+    # ------------------------------------------------------------------ bridge inputs
+    def set_modal_force(self, modal_force) -> None:
+        """Replace the external modal force source (see the class doc; None: none) from the
+        next step on."""
+        if modal_force is not None and not callable(modal_force):
+            raise ValueError(f"modal_force must be None or a callable f(k0, k1), got {modal_force!r}")
+        self._modal_force = modal_force
+        self._refill = True
 
-        # ---- state ----
-        self._step_index = 0
-        self.q = np.zeros(n) if q0 is None else np.array(q0, float).reshape(n)
-        self.qd = np.zeros(n) if qd0 is None else np.array(qd0, float).reshape(n)
-        self.qdd = np.zeros(n)
-        self.y, self.yd, self.ydd = np.zeros(N), np.zeros(N), np.zeros(N)
-        self.contact_force = np.zeros(nw)
-        self._fill(0)
-        self._active = np.zeros(len(vehicles), bool)
-        self._activate(0, force=True)
+    def set_stiffness_ratio(self, r: float) -> None:
+        """Scale the modal stiffness from the next step on: ``omega^2 = r omega_ref^2`` (the
+        basis's own omega), so every frequency becomes ``sqrt(r)`` times the reference (a
+        change of Young's modulus: shapes, mass and the modal damping coefficients ``2 zeta
+        omega_ref`` stay). The accelerations are recomputed from the equations at the
+        current state. ``r = 1`` is the basis as given (the same bits).
+
+        Raises:
+            ValueError: r not finite and > 0.
+        """
+        r = float(r)
+        if not (np.isfinite(r) and r > 0):
+            raise ValueError(f"stiffness ratio must be finite and > 0, got {r!r}")
+        if r == self.stiffness_ratio:
+            return
+        self.stiffness_ratio = r
+        self._set_modal()
         self._initial_acceleration()
 
-    def _kink_events(self, kinks):
-        """Crossings of rigid-mass wheels over the kinks: ``_ev`` = sorted (step, wheel,
-        kink) with step the solver step nearest the crossing time; ``_kdphi`` (n_kinks,
-        n_modes) the modes' slope jumps phi'(x+) - phi'(x-) there."""
-        xk = np.array([float(x) for x in kinks if 0.0 < float(x) < self.length], float)
-        self._kx = xk
-        self.impulses: list[tuple[float, int, float, float]] = []  # (t s, wheel, x m, J N s)
-        self._ev, self._iev = [], 0
-        if not len(xk) or not np.any(self._wm > 0):
-            self._kdphi = np.zeros((len(xk), self.n_modes))
+    def _set_modal(self) -> None:
+        """Modal damping/stiffness diagonals from ``omega_ref``, ``zeta`` and the ratio."""
+        om, r = self.omega_ref, self.stiffness_ratio
+        self._c_b = 2 * self.zeta * om
+        self._k_b = om**2 if r == 1.0 else r * om**2
+        self.omega = om if r == 1.0 else np.sqrt(self._k_b)
+        if self._use_kernel:
+            cc, ck = self.gamma * self.dt, self.beta * self.dt**2
+            self._kt = self._kt._replace(modal=_kernel.ModalTable(
+                self._c_b, self._k_b, 1.0 / (1.0 + cc * self._c_b + ck * self._k_b)))
+
+    def change_basis(self, modes: ModalBasis, q, qd, kinks=None, modal_force=False) -> None:
+        """Switch to the modal basis ``modes`` at the current step boundary (the state after
+        the last step) with the carried coordinates ``q``, ``qd`` (e.g. from
+        :meth:`vbi_ros.physics.damage.DamageTimeline.transfer`); the accelerations (deck
+        and vehicles) and contact forces are recomputed from the equations now. The
+        stiffness ratio stays applied; ``kinks`` (None: keep) are the new slope-jump
+        positions; ``modal_force`` (False: keep) a new external force source for the new
+        basis. A no-op -- ``q``, ``qd`` bitwise the current ones, the same basis (the same
+        object, or equal omega and piecewise data bit for bit) and the same kinks and force --
+        changes nothing: the response stays bit for bit as without the call.
+
+        Raises:
+            ValueError: not a ModalBasis, another number of modes or length, bad q/qd shape.
+        """
+        if not isinstance(modes, ModalBasis):
+            raise ValueError(f"modes must be a ModalBasis, got {type(modes).__name__}")
+        n = self.n_modes
+        om = np.asarray(modes.omega, float)
+        if om.shape != (n,) or float(modes.length) != self.length:
+            raise ValueError(f"change_basis: the new basis must have {n} modes on {self.length:g} m, "
+                             f"got {om.size} on {float(modes.length):g} m")
+        q = np.array(q, float)
+        qd = np.array(qd, float)
+        if q.shape != (n,) or qd.shape != (n,):
+            raise ValueError(f"change_basis: q and qd must have shape ({n},), got {q.shape}, {qd.shape}")
+        kinks_new = self._kink_x if kinks is None else self._kink_positions(kinks)
+        force_same = modal_force is False or modal_force is self._modal_force
+        if (_same_basis(modes, self.modes) and np.array_equal(kinks_new, self._kink_x)
+                and force_same and q.tobytes() == np.asarray(self.q, float).tobytes()
+                and qd.tobytes() == np.asarray(self.qd, float).tobytes()):
             return
+        if modal_force is not False:
+            self.set_modal_force(modal_force)
+        self.modes = modes
+        self.omega_ref = om
+        if self._use_kernel:
+            self._kernel_tables()
+        self._set_modal()
+        self.q, self.qd = q, qd
+        self._kink_setup(self._kink_x if kinks is None else kinks, self._step_index)
+        self._fill(self._step_index)
+        self._initial_acceleration()
+
+    # ------------------------------------------------------------------ kinks
+    def _kink_positions(self, kinks) -> np.ndarray:
+        return np.array([float(x) for x in kinks if 0.0 < float(x) < self.length], float)
+
+    def _kink_setup(self, kinks, after: int = 0) -> None:
+        """Kink positions ``_kink_x``, the modes' slope jumps ``_kdphi`` (n_kinks, n_modes)
+        phi'(x+) - phi'(x-) there, and the crossing events (step, run, wheel, kink) of every
+        run's rigid-mass wheels after step ``after`` (step = the solver step nearest the
+        crossing time)."""
+        xk = self._kink_positions(kinks)
+        self._kink_x = self._kx = xk
+        if not hasattr(self, "impulses"):
+            self.impulses: list[tuple[float, int, float, float]] = []  # (t s, wheel, x m, J N s)
         eps = 1e-9 * self.length
-        self._kdphi = (self.modes.shape(xk, 1) - self.modes.shape(xk - eps, 1)).T
-        x0 = self._vehicle_x(np.zeros(1))[0] if self.runs else np.zeros(0)
-        for j in np.flatnonzero(self._wm > 0):
-            iv = int(self._wveh[j])
-            X0 = x0[iv] + self._wdir[j] * self._wdx[j]
-            for c, x in enumerate(xk):
-                tc = (x - X0) / self._wv[j]
-                s = int(round(tc / self.dt))
-                if s >= 1 and self._t_start[iv] <= tc <= self._t_end[iv]:
-                    self._ev.append((s, int(j), c))
+        self._kdphi = (self.modes.shape(xk, 1) - self.modes.shape(xk - eps, 1)).T if len(xk) \
+            else np.zeros((0, self.n_modes))
+        self._ev: list[tuple[int, int, int, int]] = []
+        self._iev = 0
+        for i in range(len(self.runs)):
+            self._ev.extend(self._run_kink_events(i, after))
         self._ev.sort()
+
+    def _run_kink_events(self, i: int, after: int) -> list[tuple[int, int, int, int]]:
+        """Kink crossings (step, run id, wheel of the run, kink) of run ``i`` after step
+        ``after``."""
+        xk = self._kx
+        r = self.runs[i]
+        wm = np.array([w.mass_rigid for w in r.model.wheels])
+        if not len(xk) or not np.any(wm > 0):
+            return []
+        x0 = np.stack([r.x_ref(np.zeros(1), self.length)], axis=1)[0][0]
+        out = []
+        for w in np.flatnonzero(wm > 0):
+            wh = r.model.wheels[w]
+            X0 = x0 + float(r.direction) * wh.dx
+            for c, x in enumerate(xk):
+                tc = (x - X0) / (r.direction * r.speed)
+                s = int(round(tc / self.dt))
+                if s >= 1 and s > after and self._ts[i] <= tc <= self._te[i]:
+                    out.append((s, i, int(w), c))
+        return out
 
     def _kink_impulses(self):
         """Apply the impulses of the kink crossings due at the current step (state after it,
@@ -406,17 +639,21 @@ class CoupledSolver:
         deck's generalised mass ``B = I + sum_k m_k phi_k phi_k^T`` (the other rigid masses
         on the deck) momentum gives the impulse ``J = m_j v ds / (1 + m_j phi_c.B^-1 phi_c)``
         (up on the mass) and ``qd -= B^-1 phi_c J``; the accelerations are then solved
-        again for the new rates."""
+        again for the new rates. ``impulses`` records (t s, wheel, x m, J N s) with the wheel
+        numbered over all runs in run order."""
         applied = False
         while self._iev < len(self._ev) and self._ev[self._iev][0] <= self._step_index:
-            s, j, c = self._ev[self._iev]
+            s, rid, w, c = self._ev[self._iev]
             self._iev += 1
-            iv = int(self._wveh[j])
-            if s != self._step_index or not self._active[iv]:
+            if s != self._step_index:
                 continue
+            k = self._row(s)
+            iv = self._live_pos.get(rid)
+            if iv is None or not self._active[iv]:
+                continue
+            j = int(self._wslice[iv]) + w
             xc = self._kx[c]
             phic = self.modes.shape(np.array([xc]), 0)[:, 0]
-            k = self._row(s)
             X = self._bX[k]
             B = np.eye(self.n_modes)
             for i in np.flatnonzero(self._wm > 0):
@@ -428,7 +665,8 @@ class CoupledSolver:
             m, v = float(self._wm[j]), abs(float(self._wv[j]))
             J = m * v * ds / (1.0 + m * float(phic @ Bphi))
             self.qd = np.array(self.qd, float) - Bphi * J
-            self.impulses.append((s * self.dt, int(j), float(xc), J))
+            jg = sum(len(self.runs[i].model.wheels) for i in range(rid)) + w
+            self.impulses.append((s * self.dt, int(jg), float(xc), J))
             applied = True
         if applied:
             self._initial_acceleration()
@@ -442,13 +680,15 @@ class CoupledSolver:
         of its (B, nd, n_points, n) shape table: about 8 MB (the road is looked up only
         where vehicles are active, so the chunk need not stop at the road's end)."""
         self._kchunk: _kernel.ChunkTable | None = None   # by _fill
-        self._kt = kt = kernel_tables(self.runs, self.modes, self._Lg, self._wslice,
+        runs = [self.runs[int(i)] for i in self._live]
+        self._kt = kt = kernel_tables(runs, self.modes, self._Lg, self._wslice,
                                       self._wveh, self._wdx, self._wv, self._wk, self._wc,
                                       self._wm, self._wf0, self._c_b, self._k_b, self.dt,
                                       self.beta, self.gamma)
         #: modal solve in the kernel: 0 the cheaper in flops, 1 Woodbury, 2 n x n (tests and
         #: benchmarks force one to compare them)
-        self._solve_path = 0
+        if not hasattr(self, "_solve_path"):
+            self._solve_path = 0
         self._knder = kt.nder
         self._chunk = int(max(16, min(4096, 8_000_000 // max(1, 8 * kt.nder * self.n_modes
                                                                 * max(len(kt.point_wheel), 1)))))
@@ -467,10 +707,10 @@ class CoupledSolver:
         return self._step_index * self.dt
 
     def _vehicle_x(self, t: np.ndarray) -> np.ndarray:
-        """(len(t), n_vehicles) reference-point positions."""
-        if not self.runs:
+        """(len(t), live runs) reference-point positions."""
+        if not len(self._live):
             return np.zeros((len(t), 0))
-        return np.stack([r.x_ref(t, self.length) for r in self.runs], axis=1)
+        return np.stack([self.runs[int(i)].x_ref(t, self.length) for i in self._live], axis=1)
 
     def _active_at(self, t: np.ndarray) -> np.ndarray:
         tol = 1e-9 * self.dt
@@ -478,8 +718,12 @@ class CoupledSolver:
 
     def _fill(self, s0: int):
         """Precompute everything that depends only on time for indices s0 .. s0+chunk-1 (all
-        wheels at once): positions, activity, mode shapes/slopes/curvatures, road, and the
-        per-wheel coefficients of the effective matrix."""
+        live wheels at once): positions, activity, mode shapes/slopes/curvatures, road, the
+        external modal force and the per-wheel coefficients of the effective matrix. First
+        updates the live set (:meth:`_update_live`)."""
+        first = not hasattr(self, "_bact")
+        self._update_live(s0)
+        self._refill = False
         B, n, nw = self._chunk, self.n_modes, self.n_wheels
         t = (s0 + np.arange(B)) * self.dt
         self._b0 = s0
@@ -489,7 +733,7 @@ class CoupledSolver:
         self._bX = X
         act = self._active_at(t)
         self._bact = act
-        prev = self._active if hasattr(self, "_active") else act[0]
+        prev = act[0] if first else self._active
         chg = np.empty(B, bool)
         chg[0] = bool(np.any(act[0] != prev))
         chg[1:] = np.any(act[1:] != act[:-1], axis=1)
@@ -508,8 +752,15 @@ class CoupledSolver:
         if self.road is not None and nw:
             self._fill_road(X, act[:, self._wveh], R)
         self._bR = R
+        Fx = np.zeros((0, n))
+        if self._modal_force is not None:
+            Fx = np.ascontiguousarray(self._modal_force(s0, s0 + B), dtype=float)
+            if Fx.shape != (B, n):
+                raise ValueError(f"modal_force({s0}, {s0 + B}) must return shape ({B}, {n}), "
+                                 f"got {Fx.shape}")
+        self._bF = Fx
         if self._use_kernel:
-            self._kchunk = _kernel.ChunkTable(P, R, on)
+            self._kchunk = _kernel.ChunkTable(P, R, on, Fx)
         wm = act[:, self._wveh].astype(float) if nw else np.zeros((B, 0))
         self._bwm = wm
         if not self._use_kernel:
@@ -574,7 +825,7 @@ class CoupledSolver:
 
     def _row(self, s: int) -> int:
         k = s - self._b0
-        if not 0 <= k < self._chunk:
+        if self._refill or not 0 <= k < self._chunk:
             self._fill(s)
             k = 0
         return k
@@ -590,7 +841,7 @@ class CoupledSolver:
         for iv in np.flatnonzero(act != self._active):
             sl = slice(self._off[iv], self._off[iv + 1])
             if act[iv]:
-                r = self.runs[iv]
+                r = self.runs[int(self._live[iv])]
                 self.y[sl] = r.model.static_state(self.road, float(self._bxv[k, iv]), r.direction)
             self.yd[sl] = 0.0
             self.ydd[sl] = 0.0
@@ -618,6 +869,8 @@ class CoupledSolver:
         P = self._P(k)
         phi = P[:, :nw]
         Rq = -(self._c_b * vq + self._k_b * dq)
+        if self._bF.shape[0]:
+            Rq = Rq + self._bF[k]
         if self._pure_force:
             f = co["f0"]
             Rq -= phi @ f
@@ -672,11 +925,10 @@ class CoupledSolver:
     # ------------------------------------------------------------------ stepping
     def step(self):
         """Advance one time step dt."""
-        if self._use_kernel:
-            self._advance_kernel(1, *self._history_arrays(1))
-            return
-        if self._ev:
-            self._kink_impulses()
+        self._run(1, keep=False)
+
+    def _step_numpy(self):
+        """One step of the numpy reference path (the chunk row of the next step is ready)."""
         s = self._step_index + 1
         self._activate(s)
         k = self._row(s)
@@ -705,35 +957,94 @@ class CoupledSolver:
         n_steps = int(n_steps)
         if n_steps < 0:
             raise ValueError(f"n_steps must be >= 0, got {n_steps}")
-        T, Q, QD, QDD, Y, YD, YDD, F, XW, XV, ACT = self._history_arrays(n_steps)
-        if self._use_kernel:
-            self._advance_kernel(n_steps, T, Q, QD, QDD, Y, YD, YDD, F, XW, XV, ACT)
-        for i in range(n_steps if not self._use_kernel else 0):
-            self.step()
-            k = self._step_index - self._b0
-            T[i] = self.t
-            Q[i], QD[i], QDD[i] = self.q, self.qd, self.qdd
-            Y[i], YD[i], YDD[i] = self.y, self.yd, self.ydd
-            F[i] = self.contact_force
-            XW[i] = self._bX[k]
-            XV[i] = self._bxv[k]
-            ACT[i] = self._active
+        return self._run(n_steps, keep=True)
+
+    def _run(self, n_steps: int, keep: bool) -> History | None:
+        """``n_steps`` steps in segments that stay within one chunk (one live set, one table
+        layout); the history of the whole call when ``keep``."""
+        segs = []
+        i = 0
+        while i < n_steps or (keep and not segs):
+            if self._ev:
+                self._kink_impulses()
+            s = self._step_index + 1
+            k = self._row(s)            # a new chunk (and live set) when s is past this one
+            m = min(n_steps - i, self._chunk - k)
+            arr = self._history_arrays(m)
+            if self._use_kernel:
+                self._advance_kernel(m, *arr)
+            else:
+                T, Q, QD, QDD, Y, YD, YDD, F, XW, XV, ACT = arr
+                for r in range(m):
+                    if r and self._ev:
+                        self._kink_impulses()
+                    self._step_numpy()
+                    kk = self._step_index - self._b0
+                    T[r] = self.t
+                    Q[r], QD[r], QDD[r] = self.q, self.qd, self.qdd
+                    Y[r], YD[r], YDD[r] = self.y, self.yd, self.ydd
+                    F[r] = self.contact_force
+                    XW[r] = self._bX[kk]
+                    XV[r] = self._bxv[kk]
+                    ACT[r] = self._active
+            if keep:
+                segs.append((s, self._live.copy(), self._off.copy(), self._wslice.copy(), arr))
+            i += m
+        return self._assemble(segs) if keep else None
+
+    def _assemble(self, segs: list) -> History:
+        """One :class:`History` from the segments of a call (each with its live layout)."""
+        T, Q, QD, QDD = (np.concatenate([g[4][a] for g in segs]) if len(segs) > 1 else segs[0][4][a]
+                         for a in range(4))
+        if self.stream:
+            ids = sorted(set().union(*(set(int(i) for i in g[1]) for g in segs)))
+        else:
+            ids = list(range(len(self.runs)))
         vh = []
-        for iv in range(len(self.runs)):
-            sd = slice(self._off[iv], self._off[iv + 1])
-            sw = slice(self._wslice[iv], self._wslice[iv + 1])
-            act = ACT[:, iv]
-            xw = XW[:, sw]
+        for rid in ids:
+            parts = []
+            for s0, live, off, wsl, arr in segs:
+                p = int(np.searchsorted(live, rid))
+                if p < len(live) and live[p] == rid:
+                    parts.append(self._segment_rows(arr, off, wsl, p))
+                else:
+                    parts.append(self._offline_rows(rid, s0, arr[0]))
+            if len(parts) == 1:
+                y, yd, ydd, x, xw, F, act = parts[0]
+            else:
+                y, yd, ydd, x, xw, F, act = (np.concatenate([pt[a] for pt in parts]) for a in range(7))
             vh.append(VehicleHistory(
-                y=Y[:, sd], yd=YD[:, sd], ydd=YDD[:, sd], x=XV[:, iv], contact_x=xw,
-                contact_force=F[:, sw], liftoff=(F[:, sw] < 0) & act[:, None],
+                y=y, yd=yd, ydd=ydd, x=x, contact_x=xw, contact_force=F,
+                liftoff=(F < 0) & act[:, None],
                 on_bridge=act & np.any((xw >= 0) & (xw <= self.length), axis=1), active=act))
-        return History(t=T, q=Q, qd=QD, qdd=QDD, vehicles=vh)
+        return History(t=T, q=Q, qd=QD, qdd=QDD, vehicles=vh, run_ids=np.array(ids, dtype=int))
+
+    @staticmethod
+    def _segment_rows(arr, off, wsl, p):
+        """Rows of live run ``p`` of a segment's layout: y, yd, ydd, x, contact_x, F, active."""
+        T, Q, QD, QDD, Y, YD, YDD, F, XW, XV, ACT = arr
+        sd, sw = slice(off[p], off[p + 1]), slice(wsl[p], wsl[p + 1])
+        return Y[:, sd], YD[:, sd], YDD[:, sd], XV[:, p], XW[:, sw], F[:, sw], ACT[:, p]
+
+    def _offline_rows(self, rid: int, s0: int, T: np.ndarray):
+        """Rows of run ``rid`` while it is not live (from step ``s0``, times ``T``): inactive,
+        frozen at its last state once retired, zero before it joins; positions from its
+        kinematics."""
+        r = self.runs[rid]
+        m, nd, nw = len(T), r.model.ndof, len(r.model.wheels)
+        fr = self._frozen.get(rid)
+        if fr is not None and fr[0] <= s0:
+            y, yd, ydd = (np.broadcast_to(a, (m, nd)).copy() for a in fr[1:])
+        else:
+            y, yd, ydd = (np.zeros((m, nd)) for _ in range(3))
+        x = r.x_ref(T, self.length)
+        xw = x[:, None] + float(r.direction) * np.array([w.dx for w in r.model.wheels])[None, :]
+        return y, yd, ydd, x, xw, np.zeros((m, nw)), np.zeros(m, bool)
 
     def _history_arrays(self, n_steps: int) -> tuple[np.ndarray, ...]:
         """Empty history arrays for ``n_steps`` steps: T (n,), Q, QD, QDD (n, n_modes), Y, YD,
-        YDD (n, n_vdof), F, XW (n, n_wheels), XV, ACT (n, n_vehicles)."""
-        nm, N, nw, nv = self.n_modes, self.n_vdof, self.n_wheels, len(self.runs)
+        YDD (n, n_vdof), F, XW (n, n_wheels), XV, ACT (n, live runs)."""
+        nm, N, nw, nv = self.n_modes, self.n_vdof, self.n_wheels, len(self._live)
         T = np.empty(n_steps)
         Q, QD, QDD = (np.empty((n_steps, nm)) for _ in range(3))
         Y, YD, YDD = (np.empty((n_steps, N)) for _ in range(3))
@@ -796,10 +1107,21 @@ class CoupledSolver:
     # ------------------------------------------------------------------ state access
     @property
     def vehicle_states(self) -> list[VehicleState]:
-        """The vehicles now (copies)."""
+        """The vehicles now (copies): every run in run order, or with ``stream`` the live
+        ones (:attr:`live_ids`)."""
         k = self._row(self._step_index)
+        ids = [int(i) for i in self._live] if self.stream else range(len(self.runs))
         out = []
-        for iv in range(len(self.runs)):
+        for rid in ids:
+            iv = self._live_pos.get(rid)
+            if iv is None:
+                y, yd, ydd, x, xw, F, _ = self._offline_rows(rid, self._step_index,
+                                                             np.array([self.t]))
+                out.append(VehicleState(y=y[0], yd=yd[0], ydd=ydd[0], x=float(x[0]),
+                                        contact_x=xw[0], contact_force=F[0],
+                                        liftoff=np.zeros(len(F[0]), bool), on_bridge=False,
+                                        active=False))
+                continue
             sd = slice(self._off[iv], self._off[iv + 1])
             sw = slice(self._wslice[iv], self._wslice[iv + 1])
             act = bool(self._active[iv])
@@ -813,10 +1135,14 @@ class CoupledSolver:
         return out
 
     def contact_loads(self) -> tuple[np.ndarray, np.ndarray]:
-        """All wheels now: positions (m) and the loads on the deck (N, = -contact force, so
-        negative pushes down); wheels off the deck or inactive are included (0 effect off deck)."""
-        k = self._row(self._step_index)
-        return self._bX[k].copy(), -self.contact_force.copy()
+        """The wheels of :attr:`vehicle_states` now: positions (m) and the loads on the deck
+        (N, = -contact force, so negative pushes down); wheels off the deck or inactive are
+        included (0 effect off deck)."""
+        vs = self.vehicle_states
+        if not vs:
+            return np.zeros(0), np.zeros(0)
+        return (np.concatenate([v.contact_x for v in vs]),
+                -np.concatenate([v.contact_force for v in vs]))
 
     def deflection(self, x) -> np.ndarray:
         """Deck deflection (m, up +) at ``x`` (m) now."""
