@@ -78,21 +78,64 @@ def build_runs(scn: sc.Scenario) -> list[VehicleRun]:
             for v in scn.vehicles]
 
 
-def path_extent(scn: sc.Scenario, runs: list[VehicleRun], margin: float = 5.0) -> tuple[float, float]:
-    """[x_min, x_max] (m) any wheel reaches during the run (approach, deck, run-out, and where
-    the solver looks ahead while a vehicle is parked after leaving), plus ``margin``."""
+#: the road of a fixed vehicle list keeps the extent it always had (up to the parked
+#: vehicles' positions at the end of the run) while that is at most this long (m): the
+#: profile's grid, hence its random field, depends on the extent, so this keeps the road
+#: (and the bags) of every existing scenario up to ~90 s of the default bit for bit; longer
+#: runs use the physical extent (:func:`physical_extent`), whose size does not grow with
+#: the duration. 0 would use the physical extent always (and change every seeded road).
+LEGACY_ROAD_SPAN_MAX = 2000.0
+
+
+def _legacy_extent(scn: sc.Scenario, runs: list[VehicleRun]) -> tuple[float, float]:
     L = scn.bridge.length
     lo, hi = 0.0, L
-    # the solver looks the road up only where a vehicle is active (approach, deck, run-out),
-    # so this margin of 1 s + 4096 steps is no longer needed; it stays because the profile's
-    # grid, hence its random field, depends on the range: removing it would change the road
-    # of every seeded scenario (and of bags recorded before)
     t_end = scn.duration_s + 1.0 + 4096 * scn.solver.dt
     for r in runs:
         dx = r.model.wheel_dx
         xs = [float(r.x_ref(t, L)) for t in (max(r.start_time, 0.0), t_end)]
         lo = min(lo, min(xs) + float(dx.min()))
         hi = max(hi, max(xs) + float(dx.max()))
+    return lo, hi
+
+
+def physical_extent(length: float, runs: list[VehicleRun]) -> tuple[float, float]:
+    """[x_min, x_max] (m) the wheels of ``runs`` cover while active (approach, deck and
+    run-out; the solver looks the road up only there), without margin; [0, length] at least."""
+    lo, hi = 0.0, float(length)
+    for r in runs:
+        dx = r.model.wheel_dx
+        xs = [float(r.x_ref(t, length)) for t in (max(r.start_time, 0.0), r.end_time(length))]
+        lo = min(lo, min(xs) + float(dx.min()))
+        hi = max(hi, max(xs) + float(dx.max()))
+    return lo, hi
+
+
+def stream_path_extent(length: float, approach: float, runout: float, vehicle_length: float,
+                       margin: float = 5.0) -> tuple[float, float]:
+    """[x_min, x_max] (m) of the road for an unbounded stream of vehicles in both directions
+    that start ``approach`` m before the deck, stop ``runout`` m past it and are at most
+    ``vehicle_length`` m from first to last axle: ``-(max(approach, runout) + vehicle_length)``
+    to ``length + max(approach, runout) + vehicle_length``, plus ``margin``. It does not
+    depend on the duration, so neither do the road (seeded) nor its memory."""
+    for name, v in (("approach", approach), ("runout", runout), ("vehicle_length", vehicle_length),
+                    ("margin", margin)):
+        if not (v >= 0 and v < float("inf")):
+            raise ValueError(f"{name} must be finite and >= 0 m, got {v!r}")
+    reach = max(float(approach), float(runout)) + float(vehicle_length)
+    return -reach - margin, float(length) + reach + margin
+
+
+def path_extent(scn: sc.Scenario, runs: list[VehicleRun], margin: float = 5.0) -> tuple[float, float]:
+    """[x_min, x_max] (m) of the road of a fixed vehicle list, plus ``margin``: every wheel
+    while its vehicle is active (approach, deck, run-out). While the historical extent (which
+    also covered where vehicles stand parked after leaving, up to the end of the run plus
+    the solver's look-ahead) is at most :data:`LEGACY_ROAD_SPAN_MAX`, that one, so the
+    seeded road of existing scenarios keeps its bits; otherwise the physical extent, so a
+    long run's road does not grow with its duration."""
+    lo, hi = _legacy_extent(scn, runs)
+    if hi - lo > LEGACY_ROAD_SPAN_MAX:
+        lo, hi = physical_extent(scn.bridge.length, runs)
     return lo - margin, hi + margin
 
 
