@@ -100,12 +100,13 @@ class TrafficSource:
 def road_extent(scn, runs, traffic: TrafficSource | None, margin: float = 5.0
                 ) -> tuple[float, float]:
     """[x_min, x_max] (m) of the road: the fixed runs' path (:func:`build.path_extent`) and,
-    with traffic, the approach, deck and run-out of either direction (the road is in bridge
-    coordinates: bounded whatever the duration)."""
+    with traffic, the approach, deck and run-out of either direction
+    (:func:`build.stream_path_extent`: bounded whatever the duration)."""
     lo, hi = build.path_extent(scn, runs, margin)
     if traffic is not None:
-        reach = traffic.approach + traffic.vehicle_length + margin
-        lo, hi = min(lo, -reach), max(hi, scn.bridge.length + reach)
+        a, b = build.stream_path_extent(scn.bridge.length, traffic.approach, traffic.approach,
+                                        traffic.vehicle_length, margin)
+        lo, hi = min(lo, a), max(hi, b)
     return lo, hi
 
 
