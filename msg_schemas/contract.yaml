@@ -179,12 +179,35 @@ topics:
     type: std_msgs/msg/String
     qos: latched
     rate_hz: 0.0                  # published once at start (latched)
-    what: ground truth for SHM pipelines, also stored in the bag's custom data
+    what: "ground truth for SHM pipelines, also stored in the bag's custom data (that of the
+      start); with a damage timeline re-published at every change, stamped with the sim time
+      it takes effect"
     fields:
       - {path: data, primary: true, unit: JSON text,
          meaning: "object: cracks [{x (m), depth (m), flexibility (m)}], frequencies_intact_hz,
            frequencies_damaged_hz, vehicles (parameters), sensors, sim_epoch (s), scenario
-           (the full resolved scenario)"}
+           (the full resolved scenario); with a damage timeline also damage_state (index),
+           t_effective_s (sim s) and damage_timeline (every state); with an environment
+           frequencies are at T_ref (frequency_scale sqrt(E(T)/E_ref))"}
+  ground_truth_state:
+    name: /vbi/ground_truth/state
+    type: geometry_msgs/msg/Vector3Stamped
+    qos: sensor
+    rate_hz: 1.0                  # the scenario's truth_rate (default 1 Hz), sim time
+    frame_id: bridge
+    what: "true state of the bridge over time (runs with a damage timeline or an environment):
+      which damage state is in force, the structure temperature and E(T)/E_ref; with
+      /vbi/ground_truth (re-published at every damage change, t_effective_s) a bag alone
+      tells which samples are damaged"
+    fields:
+      - {path: vector.x, primary: true, unit: "-",
+         meaning: "index of the damage state in force at the stamp (damage_state of the
+           /vbi/ground_truth message with the latest t_effective_s <= stamp; 0 = the
+           scenario's own bridge)"}
+      - {path: vector.y, unit: deg C, meaning: "structure temperature T at the stamp"}
+      - {path: vector.z, unit: "-",
+         meaning: "E/E_ref in force at the stamp (held over 10 s blocks); every natural
+           frequency is sqrt(vector.z) times the state's frequencies_damaged_hz"}
   diagnostics:
     name: /diagnostics
     type: diagnostic_msgs/msg/DiagnosticArray

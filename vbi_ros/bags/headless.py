@@ -15,7 +15,7 @@ import numpy as np
 from vbi_ros.bags.markers import MarkerStream
 from vbi_ros.bags.streams import StreamEncoder
 from vbi_ros.bags.writer import BagWriter
-from vbi_ros.errors import BagError
+from vbi_ros.errors import BagError, ConfigError
 
 
 def write_bag(sim, path, *, compression: str = "none", chunk_steps: int = 2000,
@@ -31,6 +31,9 @@ def write_bag(sim, path, *, compression: str = "none", chunk_steps: int = 2000,
     bag directory and parents it made; see :meth:`BagWriter.discard`), and a write error says
     so. ``progress``: a progress bar on stderr (default: when stderr is a terminal).
     """
+    if sim.scenario.unbounded:
+        raise ConfigError("solver.duration is unbounded: a headless run needs an end; give "
+                          "one (e.g. --duration 24h, or --set solver.duration=86400)")
     enc = StreamEncoder(sim)
     mk = MarkerStream(sim, marker_scale) if markers else None
     gt = sim.ground_truth()
@@ -59,6 +62,11 @@ def write_bag(sim, path, *, compression: str = "none", chunk_steps: int = 2000,
                      in enc.encode(batch) if s.key in conns]
             if mk is not None:
                 parts += _marker_parts(mk_conn, mk.encode_arrays(batch))
+            # a damage change: the latched ground truth again, logged when it takes effect
+            for t_eff, state_gt in sim.ground_truth_changes():
+                ns = int(sim.stamp_ns(t_eff))
+                parts.append((gt_conn, np.frombuffer(enc.ground_truth_cdr(state_gt), np.uint8)
+                              [None, :], np.array([ns], np.int64)))
             writer.write_merged(parts)
             if show:
                 frac = sim.step_count / max(sim.n_steps, 1)

@@ -76,6 +76,11 @@ class StreamEncoder:
                          sim.scenario.output.clock_rate, FixedEncoder(clk.type)))
         for info in sim.sensors:
             self._add_sensor(info)
+        if getattr(sim, "_has_truth_stream", False) and sim.scenario.monitoring:
+            ts = topics["ground_truth_state"]
+            rate = float(sim.scenario.truth_rate)
+            self.streams.append(Stream("ground_truth_state", ts.name, ts.type, ts.qos(rate),
+                                       rate, _encoder(ts, {}, {})))
         gt = topics["ground_truth"]
         self.ground_truth_topic, self.ground_truth_type, self.ground_truth_qos = \
             gt.name, gt.type, gt.qos()
@@ -129,6 +134,13 @@ class StreamEncoder:
         if len(batch.clock_t):
             st = self.sim.stamp_ns(batch.clock_t)
             out.append((clk, st, clk.encoder.encode(st)))
+        truth = getattr(batch, "truth", None)
+        if truth is not None and len(truth.t) and "ground_truth_state" in self.by_key:
+            s = self.by_key["ground_truth_state"]
+            st = self.sim.stamp_ns(truth.t)
+            out.append((s, st, s.encoder.encode(st, **{"vector.x": truth.measured[:, 0],
+                                                       "vector.y": truth.measured[:, 1],
+                                                       "vector.z": truth.measured[:, 2]})))
         for s in self.streams:
             if s.sensor_id is None:
                 continue

@@ -40,6 +40,9 @@ def add_parser(sub) -> None:
     p.add_argument("--set", action="append", default=[], metavar="PATH=VALUE",
                    help="scenario override, repeatable (e.g. --set vehicles.0.speed=20)")
     p.add_argument("--seed", type=int, default=None, help="override the base seed")
+    p.add_argument("--duration", default=None, metavar="TIME",
+                   help="simulated time: seconds (86400) or with a unit s, min, h, d (24h); "
+                   "= --set solver.duration=TIME")
     p.add_argument("--quiet", action="store_true", help="no progress bar or summary")
     p.set_defaults(func=run)
 
@@ -56,9 +59,14 @@ def run(args) -> int:
         raise ConfigError(f"--out {args.out}: is a directory; give a file name ending in .npz")
     if args.bag is not None and os.path.lexists(normalize_path(args.bag)):
         raise ConfigError(f"--bag {args.bag}: already exists; a bag needs a new directory")
-    sim = Simulation.load(args.scenario, overrides=args.set, seed=args.seed)
+    overrides = list(args.set) + ([] if args.duration is None
+                                  else [f"solver.duration={args.duration}"])
+    sim = Simulation.load(args.scenario, overrides=overrides, seed=args.seed)
     from vbi_ros.sim import budget
 
+    if sim.scenario.unbounded:
+        raise ConfigError("solver.duration is unbounded: a headless run needs an end; give "
+                          "one (e.g. --duration 24h)")
     # the outputs' size and the .npz's memory, before running
     budget.check(sim.scenario, npz=args.out is not None, bag=args.bag is not None)
     for w in sim.warnings:

@@ -141,8 +141,13 @@ def estimate(scn) -> Estimate:
     road = 0.0
     if getattr(scn.road, "type", "smooth") == "rough":
         reach = br.length + 10.0
+        # unbounded or streamed: the road covers the approach, deck and run-out only
+        streamed = getattr(scn, "unbounded", False) or getattr(scn, "traffic", None) is not None
         for v in scn.vehicles:
-            reach = max(reach, br.length + v.approach_length + 2 * v.speed * (duration + 1.0))
+            reach = max(reach, br.length + v.approach_length + (
+                2 * v.speed * (duration + 1.0) if not streamed else 2 * v.approach_length + 20))
+        if getattr(scn, "traffic", None) is not None:
+            reach = max(reach, br.length + 2 * scn.traffic.approach_length + 40.0)
         reach = max(reach, 1.0 / scn.road.n1)
         road = _finite(reach / 0.02 * ROAD_BYTES_PER_POINT)
     chunk = 2000
@@ -173,6 +178,13 @@ def check(scn, *, npz: bool = False, bag: bool = False, lim: Limits | None = Non
     that output (a ``.npz`` is held in memory while collected)."""
     lim = lim or _limits
     est = estimate(scn)
+    if getattr(scn, "unbounded", False):
+        # runs until stopped (the sim node): it streams, only the working set is bounded
+        if not est.run_bytes <= lim.max_memory:
+            raise ResourceError(f"the run needs about {_fmt_bytes(est.run_bytes)} of memory "
+                                f"({est.summary}); the limit is {_fmt_bytes(lim.max_memory)} "
+                                "(raise it with --max-memory)")
+        return est
     if not est.steps <= lim.max_steps:
         raise ResourceError(f"the run needs about {est.steps:.3g} solver steps ({est.summary}); "
                             f"the limit is {lim.max_steps:,} (raise it with --max-steps, or "

@@ -339,7 +339,7 @@ class Simulation:
             self.warnings.append(w)
         self.vehicle_ids = [v.id for v in scenario.vehicles]
         self.reset(seed)
-        if self.n_steps >= 2_000_000:
+        if self.n_steps >= 2_000_000 and not scenario.unbounded:
             budget.notify(f"{self.n_steps:,} solver steps to run ({self.duration:g} s at "
                           f"dt = {self.dt:g} s)")
 
