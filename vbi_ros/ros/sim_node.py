@@ -190,8 +190,10 @@ class SimNode(Node):
             f"duration={self.sim.duration:g} s, real_time_factor={self.pacer.real_time_factor:g}")
 
     # -- publishing ----------------------------------------------------------------------
-    def _publish_ground_truth(self) -> None:
-        self.gt_pub.publish(String(data=json.dumps(self.sim.ground_truth())))
+    def _publish_ground_truth(self, gt: dict | None = None) -> None:
+        """The latched ground truth (``gt``, default: the state in force now)."""
+        self.gt_pub.publish(String(data=json.dumps(self.sim.ground_truth() if gt is None
+                                                   else gt)))
         self.published[self.encoder.ground_truth_topic] = \
             self.published.get(self.encoder.ground_truth_topic, 0) + 1
 
@@ -246,6 +248,8 @@ class SimNode(Node):
             topic = self._topic_of.get(key, self.markers.topic if self.markers else key)
             if topic in self.published:
                 self.published[topic] += n
+        for _, gt in self.sim.ground_truth_changes():   # a damage change took effect
+            self._publish_ground_truth(gt)
         if self.sim.done:
             self._on_run_done()
 
@@ -285,6 +289,9 @@ class SimNode(Node):
             "run_index": str(self.run_index),
             "seed": str(self.sim.seed),
         }
+        for key in ("damage_state", "modulus_ratio", "vehicles_total"):   # monitoring runs
+            if key in status:
+                values[key] = str(status[key])
         st.values = [KeyValue(key=k, value=v) for k, v in values.items()]
         # message "final" once a non-looping run has published everything: a recorder that
         # got it can prove it has every message
