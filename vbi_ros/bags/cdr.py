@@ -33,6 +33,7 @@ LAYOUTS: dict[str, list[tuple[str, str, int]]] = {
     "geometry_msgs/msg/PointStamped": _HEADER + [("point", "f8", 3)],
     "geometry_msgs/msg/WrenchStamped": _HEADER + [("wrench.force", "f8", 3),
                                                    ("wrench.torque", "f8", 3)],
+    "sensor_msgs/msg/Temperature": _HEADER + [("temperature", "f8", 1), ("variance", "f8", 1)],
     "nav_msgs/msg/Odometry": _HEADER + [
         ("child_frame_id", "string", 1),
         ("pose.pose.position", "f8", 3), ("pose.pose.orientation", "f8", 4),
@@ -171,6 +172,8 @@ class FixedEncoder:
             group, index = self._resolve(path)
             arr = np.asarray(value, dtype=float)
             if index is None:
+                if self.groups[group] == 1 and arr.ndim == 2 and arr.shape[1] == 1:
+                    arr = arr[:, 0]      # a scalar field given as (N, 1), as decode gives it
                 rec[group] = arr
             else:
                 rec[group][:, index] = arr
@@ -220,9 +223,12 @@ class FixedEncoder:
         return out
 
     def component(self, decoded: dict, path: str) -> np.ndarray:
-        """One field (``'linear_acceleration.z'``, ``'pose.covariance[0]'``) of decoded data."""
+        """One field (``'linear_acceleration.z'``, ``'pose.covariance[0]'``,
+        ``'temperature'``) of decoded data."""
         group, index = self._resolve(path)
-        return decoded[group] if index is None else decoded[group][:, index]
+        if index is None:   # a scalar field (float64 temperature) as (N,), a group as (N, k)
+            return decoded[group][:, 0] if self.groups[group] == 1 else decoded[group]
+        return decoded[group][:, index]
 
 
 def _unmangle(key: str) -> str:

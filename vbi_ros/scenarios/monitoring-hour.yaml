@@ -65,4 +65,7 @@ sensors:
   - {id: span2_accel, type: accelerometer, x: 60.0, rate: 100.0, noise: {density: 2.5e-4}}
   - {id: span3_accel, type: accelerometer, x: 102.5, rate: 100.0, noise: {density: 2.5e-4}}
   - {id: span2_strain, type: strain_gauge, x: 60.0, rate: 100.0, noise: {rms: 1.0e-6}}
+  # structure temperature every 10 s (0.1 K rms, a PT100-class sensor; the slowest rate the
+  # anti-alias filter allows at 1 kHz)
+  - {id: span2_temp, type: temperature, x: 60.0, rate: 0.1, noise: {rms: 0.1}}
 output: {epoch: 1.0, clock_rate: 10.0, marker_rate: 0.1}   # markers every 10 s (46 % of a bag's bytes at 25 Hz)

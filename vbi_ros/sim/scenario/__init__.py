@@ -120,7 +120,6 @@ from vbi_ros.sim.scenario.schema import (
 )
 from vbi_ros.sim.scenario.sensors import (
     ADC,
-    BRIDGE_SENSORS,
     Accelerometer,
     AxleAccelerometer,
     BodyAccelerometer,
@@ -130,6 +129,7 @@ from vbi_ros.sim.scenario.sensors import (
     Odometry,
     Sensor,
     StrainGauge,
+    TemperatureSensor,
 )
 from vbi_ros.sim.scenario.traffic import CarTemplate, Distribution, Lane, Traffic, TruckTemplate
 from vbi_ros.sim.scenario.vehicles import (
@@ -143,7 +143,7 @@ from vbi_ros.sim.scenario.vehicles import (
 from vbi_ros.sim.scenario.yaml_io import _parse_yaml, _UniqueKeyLoader
 
 __all__ = [
-    "ADC", "AXLE_ROLL_FACTOR", "BRIDGE_SENSORS", "CRACK_DEPTH_MIN_RATIO", "CRACK_DEPTH_WARN_RATIO",
+    "ADC", "AXLE_ROLL_FACTOR", "CRACK_DEPTH_MIN_RATIO", "CRACK_DEPTH_WARN_RATIO",
     "CRACK_FLEX_MIN_RATIO", "DEFAULT_PRESET", "ISO8608_MEAN", "MAX_DECIMATION", "MAX_DEPTH_RATIO",
     "MAX_HEIGHT_VARIATION", "MAX_SOLVER_RATE", "N0", "PAPER_NAME_TO_ISO", "PAPER_TABLE1",
     "PERIOD_ERROR_WARN", "POSITION_TOL", "SCHEMA_ID",
@@ -152,7 +152,7 @@ __all__ = [
     "HaunchPiece", "Id", "Int", "MovingForce", "MovingMass", "Noise", "NonNegFloat", "NonNegInt",
     "Odometry", "Output", "Piece", "PosFloat", "Ratio", "RectangularPiece", "Road", "RoughRoad",
     "SDOFVehicle", "Scenario", "ScenarioError", "Sensor", "SmoothRoad", "Solver", "StrainGauge",
-    "Support", "TabulatedPiece", "Truck7DOF", "Vehicle",
+    "Support", "TabulatedPiece", "TemperatureSensor", "Truck7DOF", "Vehicle",
     "apply_overrides", "default_schema_path", "dt_warning", "format_errors", "json_schema",
     "json_schema_text", "list_presets", "load_scenario", "newmark_period_error", "parse_override",
     "preset_text", "scenario_from_dict", "scenario_hash", "write_json_schema",

@@ -10,18 +10,12 @@ from pydantic_core import InitErrorDetails, PydanticCustomError
 
 from vbi_ros.physics import damage as pd
 from vbi_ros.physics import environment as pe
+from vbi_ros.sim import kinds
 from vbi_ros.sim.scenario.bridge import HaunchPiece, RectangularPiece, TabulatedPiece
 from vbi_ros.sim.scenario.environment import DailyTemperature
 from vbi_ros.sim.scenario.fields import POSITION_TOL
 from vbi_ros.sim.scenario.numerics import _newmark_critical
 from vbi_ros.sim.scenario.run import AfterLastVehicle
-from vbi_ros.sim.scenario.sensors import (
-    BRIDGE_SENSORS,
-    Accelerometer,
-    AxleAccelerometer,
-    BodyAccelerometer,
-    DisplacementSensor,
-)
 
 if TYPE_CHECKING:
     from vbi_ros.sim.scenario.model import Scenario
@@ -211,7 +205,8 @@ def _sensors(scn: Scenario, errs: list[InitErrorDetails], rate: float) -> None:
                                   f"{MAX_DECIMATION:g} of the solver rate {rate:g} Hz (the "
                                   "anti-alias filter cannot be built that narrow); allowed "
                                   f">= {rate / MAX_DECIMATION:g} Hz", s.rate))
-        if isinstance(s, BRIDGE_SENSORS):
+        kind = kinds.kind(s.type)
+        if kind.mount == kinds.BRIDGE:
             if not -tol <= s.x <= L + tol:
                 errs.append(_semantic(loc + ("x",), f"{s.x:g} m is outside the bridge "
                                       f"(0 <= x <= {L:g} m)", s.x))
@@ -220,14 +215,11 @@ def _sensors(scn: Scenario, errs: list[InitErrorDetails], rate: float) -> None:
             if v is None:
                 errs.append(_semantic(loc + ("vehicle",), f"no vehicle with id {s.vehicle!r} "
                                       f"(vehicles: {', '.join(ids) or 'none'})", s.vehicle))
-            elif isinstance(s, BodyAccelerometer) and not v.has_body:
-                errs.append(_semantic(loc + ("vehicle",), f"vehicle {v.id!r} ({v.type}) has "
-                                      "no body; body_accelerometer needs sdof or truck7dof",
-                                      s.vehicle))
-            elif isinstance(s, AxleAccelerometer) and s.axle >= v.n_axles:
-                errs.append(_semantic(loc + ("axle",), f"vehicle {v.id!r} ({v.type}) has "
-                                      f"{v.n_axles} axle(s); axle must be < {v.n_axles}",
-                                      s.axle))
+            elif kind.check is not None:    # can this vehicle carry this kind?
+                problem = kind.check(s, v)
+                if problem is not None:
+                    name, msg = problem
+                    errs.append(_semantic(loc + (name,), msg, getattr(s, name)))
 
 
 def warnings(scn: Scenario) -> list[str]:
@@ -251,7 +243,7 @@ def warnings(scn: Scenario) -> list[str]:
         if not sn.anti_alias and scn.decimation(sn) > 1:
             out.append(f"sensors[{i}].anti_alias: off while decimating {scn.decimation(sn)}:1 "
                        "(content above rate/2 aliases)")
-        if isinstance(sn, (Accelerometer, DisplacementSensor)) and any(
+        if kinds.kind(sn.type).zero_on_rigid_support and any(
                 abs(sn.x - x) <= POSITION_TOL for x in rigid):
             out.append(f"sensors[{i}].x: {sn.x:g} m is on a rigid support (reads zero)")
     if scn.vehicles and not isinstance(s.duration, AfterLastVehicle):
