@@ -200,6 +200,7 @@ def _all_sections(duration=12.0, **extra) -> dict:
                    "depth_step": 0.1}
     d["truth_rate"] = 10.0
     d["start_hour"] = 8.0
+    d["sensors"].append({"id": "deck_temp", "type": "temperature", "x": 60.0, "rate": 10.0})
     return d
 
 
@@ -246,10 +247,11 @@ def test_timeline_ground_truth_and_state_stream(full):
     gt0 = sim.ground_truth()
     assert gt0["damage_state"] == 0 and gt0["t_effective_s"] == 0.0 and not gt0["damaged"]
     assert [d["t_effective_s"] for d in gt0["damage_timeline"]] == [0.0, 3.001, 4.501, 6.0]
-    changes, truth = [], []
+    changes, truth, temp = [], [], []
     while not sim.done:
         b = sim.advance(777)
         truth.append((b.truth.t, b.truth.measured))
+        temp.append(b.sensors["deck_temp"])
         changes += sim.ground_truth_changes()
     assert [t for t, _ in changes] == [3.001, 4.501, 6.0]
     assert [g["damage_state"] for _, g in changes] == [1, 2, 3]
@@ -268,6 +270,9 @@ def test_timeline_ground_truth_and_state_stream(full):
     model = pe.TemperatureModel(12.0, 5.0, 15.0, 0.0, 200.0, 2.0, 1200.0, 20.0, 8.0, 0.0,
                                 monitoring.subsystem_seed(full.seed, "temperature"))
     np.testing.assert_array_equal(v[:, 1], model.temperature(t))
+    # the temperature sensor samples the same T(t) (clean value at its sample instants)
+    ts = np.concatenate([x.t for x in temp])
+    np.testing.assert_array_equal(np.vstack([x.clean for x in temp])[:, 0], model.temperature(ts))
     k = np.rint(t / dt).astype(int)
     block = np.where(k > 0, (k - 1) // 10_000 * 10_000, 0)
     r = 1.0 + env.k_E_value * (model.temperature(block * dt) - 20.0)
