@@ -30,7 +30,7 @@ from vbi_ros.sim.scenario import (
     scenario_hash,
 )
 
-PRESETS = ["default", "paper-ex3-1crack-shallow"] + [
+PRESETS = ["default", "paper-ex3-1crack-shallow", "monitoring-day", "monitoring-hour"] + [
     f"paper-ex{i}-{v}" for i in (1, 2, 3) for v in ("intact", "1crack", "3cracks")]
 
 
