@@ -310,3 +310,33 @@ def test_a_burst_of_400_service_requests_is_answered(ros_context, domain, procs)
         (sum(f.done() for f in futs), sim.output())
     assert all(f.result().success for f in futs)
     assert sim.p.poll() is None
+
+
+def test_unbounded_monitoring_run_republishes_the_ground_truth(ros_context, domain, procs):
+    """An unbounded monitoring scenario (traffic, temperature, ambient, a growing crack) runs
+    past its damage changes; the latched ground truth is re-published at each with
+    damage_state / t_effective_s, and the state stream follows; SIGINT stops it cleanly."""
+    import signal
+    node = rclpy.create_node("watch_truth", context=ros_context)
+    ex = SingleThreadedExecutor(context=ros_context)
+    ex.add_node(node)
+    gts, states = [], []
+    node.create_subscription(get_message("std_msgs/msg/String"), "/vbi/ground_truth",
+                             lambda m: gts.append(json.loads(m.data)),
+                             QoSProfile(depth=50, reliability=ReliabilityPolicy.RELIABLE,
+                                        durability=DurabilityPolicy.TRANSIENT_LOCAL))
+    node.create_subscription(get_message("geometry_msgs/msg/Vector3Stamped"),
+                             "/vbi/ground_truth/state", states.append,
+                             QoSProfile(depth=500, reliability=ReliabilityPolicy.RELIABLE))
+    sim = procs("sim_node", "scenario:=monitoring-hour", "real_time_factor:=20.0",
+                "set:=['solver.duration=unbounded', 'damage.cracks.0.times=[2.0, 4.0]']",
+                "publish_markers:=false", env=ros_env(domain))
+    assert spin_until(ex, lambda: gts and gts[-1].get("damage_state", 0) >= 3
+                      and states and states[-1].vector.x >= 3, timeout=120), sim.output()
+    assert gts[0]["damage_state"] == 0 and gts[0]["unbounded"]
+    eff = [g["t_effective_s"] for g in gts]
+    assert eff == sorted(eff) and eff[1] == pytest.approx(2.0)
+    assert [g["damage_state"] for g in gts] == list(range(len(gts)))
+    sim.p.send_signal(signal.SIGINT)
+    assert sim.p.wait(timeout=20) == 0, sim.output()
+    assert "Traceback" not in sim.output()
