@@ -4,7 +4,7 @@ from __future__ import annotations
 import re
 from typing import Annotated, Any, Literal, Union
 
-from pydantic import BeforeValidator, Discriminator, Field, Tag
+from pydantic import BeforeValidator, Discriminator, Field, StringConstraints, Tag
 
 from vbi_ros.sim.scenario.fields import Float, PosFloat, _Model
 
@@ -13,6 +13,9 @@ UNBOUNDED = "unbounded"
 _UNITS = {"": 1.0, "s": 1.0, "sec": 1.0, "min": 60.0, "m": 60.0, "h": 3600.0, "hr": 3600.0,
           "d": 86400.0, "day": 86400.0, "days": 86400.0}
 _DURATION_RE = re.compile(r"\s*([0-9]*\.?[0-9]+(?:[eE][-+]?[0-9]+)?)\s*([a-z]*)\s*")
+#: the text form as a JSON Schema pattern (units as :data:`_UNITS`)
+DURATION_PATTERN = (r"^\s*[0-9]*\.?[0-9]+([eE][-+]?[0-9]+)?\s*"
+                    r"(s|sec|min|m|h|hr|d|day|days)?\s*$")
 
 
 def parse_duration(value: Any) -> Any:
@@ -54,7 +57,10 @@ class Solver(_Model):
     duration: Annotated[
         Union[Annotated[PosFloat, Tag("seconds")],
               Annotated[AfterLastVehicle, Tag("after")],
-              Annotated[Literal["unbounded"], Tag("unbounded")]],
+              Annotated[Literal["unbounded"], Tag("unbounded")],
+              # text with a unit ("24h"): converted to seconds before validation (the member
+              # is never chosen; it states the form in the JSON Schema)
+              Annotated[str, StringConstraints(pattern=DURATION_PATTERN), Tag("text")]],
         Discriminator(_duration_tag), BeforeValidator(parse_duration),
     ] = Field(default=AfterLastVehicle(after_last_vehicle=2.0), description=(
         "Simulated time: seconds (86400) or with a unit (24h, 90min, 2d); "
