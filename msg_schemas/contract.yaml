@@ -221,6 +221,17 @@ topics:
       - {path: vector.z, unit: "-",
          meaning: "E/E_ref in force at the stamp (held over 10 s blocks); every natural
            frequency is sqrt(vector.z) times the state's frequencies_damaged_hz"}
+  ground_truth_traffic:
+    name: /vbi/ground_truth/traffic
+    type: std_msgs/msg/String
+    qos: sensor
+    rate_hz: 1.0                  # one message per vehicle (traffic runs), stamped at its deck entry
+    what: "traffic ground truth (runs with traffic): one message per vehicle when its front
+      wheel reaches the deck (weigh-in-motion truth; traffic vehicles carry no sensors)"
+    fields:
+      - {path: data, primary: true, unit: JSON text,
+         meaning: "object: t_entry_s (sim s), lane, direction (+1 toward +x), template, kind
+           (sprung_mass, truck7dof), speed_m_s, gross_mass_kg, index (in its lane)"}
   diagnostics:
     name: /diagnostics
     type: diagnostic_msgs/msg/DiagnosticArray

@@ -337,3 +337,12 @@ def test_monitoring_hour_preset_to_a_bag(tmp_path):
     tl = TruthTimeline.from_bag(bag)
     assert len(tl.states) == 8 and not tl.states[0].damaged and tl.states[1].damaged
     assert tl.onsets()[0].t == pytest.approx(15.0)
+    # traffic ground truth: one record per vehicle at its deck entry, the stream's arrivals
+    from vbi_ros.physics.traffic import TrafficStream
+    recs = [json.loads(m) for m in bag.topics["/vbi/ground_truth/traffic"].messages]
+    lanes = scn.traffic.physics_lanes(scn.start_hour)
+    arr = TrafficStream(lanes, monitoring.subsystem_seed(scn.seed, "traffic")).window(0.0, 45.0)
+    assert [(r["t_entry_s"], r["lane"], r["gross_mass_kg"]) for r in recs] == \
+        [(a.time, a.lane, a.gross_mass) for a in arr]
+    logs = np.asarray(bag.topics["/vbi/ground_truth/traffic"].log_time)
+    np.testing.assert_array_equal(logs, sim.stamp_ns(np.array([a.time for a in arr])))

@@ -55,6 +55,10 @@ class StreamEncoder:
             rate = float(sim.scenario.truth_rate)
             self.streams.append(Stream("ground_truth_state", ts.name, ts.type, ts.qos(rate),
                                        rate, _encoder(ts, {}, {})))
+        if getattr(sim, "streaming", False):
+            tt = topics["ground_truth_traffic"]
+            self.streams.append(Stream("ground_truth_traffic", tt.name, tt.type, tt.qos(),
+                                       tt.rate_hz, None))   # JSON text: encode_string
         gt = topics["ground_truth"]
         self.ground_truth_topic, self.ground_truth_type, self.ground_truth_qos = \
             gt.name, gt.type, gt.qos()
@@ -93,6 +97,18 @@ class StreamEncoder:
             out.append((s, st, s.encoder.encode(st, **{"vector.x": truth.measured[:, 0],
                                                        "vector.y": truth.measured[:, 1],
                                                        "vector.z": truth.measured[:, 2]})))
+        traffic = getattr(batch, "traffic", None)
+        if traffic and "ground_truth_traffic" in self.by_key:
+            import json
+            s = self.by_key["ground_truth_traffic"]
+            st = self.sim.stamp_ns(np.array([r["t_entry_s"] for r in traffic]))
+            texts = [encode_string(json.dumps(r)) for r in traffic]
+            width = max(len(x) for x in texts)
+            if all(len(x) == width for x in texts):
+                out.append((s, st, np.frombuffer(b"".join(texts), np.uint8).reshape(len(texts), -1)))
+            else:       # payloads of different sizes: one item each
+                for k, x in enumerate(texts):
+                    out.append((s, st[k:k + 1], np.frombuffer(x, np.uint8)[None, :]))
         for s in self.streams:
             if s.sensor_id is None:
                 continue

@@ -67,6 +67,7 @@ class TrafficSource:
         self.lookahead = self.approach / v_min + 1.0
         self._drawn_to = 0.0
         self._pending: list[tuple] = []   # (start time, Arrival, VehicleRun)
+        self._announce: list = []         # handed out, deck entry not reported yet
         self.count = 0
 
     def runs_until(self, t: float) -> list[tuple]:
@@ -82,7 +83,21 @@ class TrafficSource:
         out = [p for p in self._pending if p[0] < t]
         self._pending = [p for p in self._pending if p[0] >= t]
         self.count += len(out)
+        self._announce.extend(a for _, a, _ in out)
         return [(a, r) for _, a, r in out]
+
+    def entered(self, t: float) -> list[dict]:
+        """The vehicles handed out whose front wheel reached the deck at or before ``t`` (s),
+        not reported before, in time order, as JSON-ready records (the traffic ground truth:
+        entry time, lane, direction, template, kind, speed, gross mass, index in its lane)."""
+        self._announce.sort(key=lambda a: a.time)
+        k = 0
+        while k < len(self._announce) and self._announce[k].time <= t:
+            k += 1
+        done, self._announce = self._announce[:k], self._announce[k:]
+        return [{"t_entry_s": a.time, "lane": a.lane, "direction": a.direction,
+                 "template": a.template, "kind": a.kind, "speed_m_s": a.speed,
+                 "gross_mass_kg": a.gross_mass, "index": a.index} for a in done]
 
 
     @property

@@ -52,6 +52,9 @@ class Batch:
     # ground-truth state stream (monitoring runs with environment/damage): columns damage
     # state index, structure temperature (deg C), E/E_ref in force; None otherwise
     truth: SensorSamples | None = None
+    # traffic ground truth (runs with traffic): one record per vehicle whose front wheel
+    # reached the deck in the batch (monitoring.TrafficSource.entered)
+    traffic: list = field(default_factory=list)
 
 
 @dataclass
@@ -698,6 +701,8 @@ class Simulation:
         last = self.step_count
         if monitored and self._has_truth_stream:
             batch.truth = self._truth_samples(first_step, last)
+        if self._traffic is not None:
+            batch.traffic = self._traffic.entered(last * self.dt)
         k0 = -(-first_step // self._clock_dec)
         batch.clock_t = np.arange(k0 * self._clock_dec, last + 1, self._clock_dec) * self.dt
         return batch
