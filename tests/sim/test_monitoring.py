@@ -346,3 +346,14 @@ def test_monitoring_hour_preset_to_a_bag(tmp_path):
         [(a.time, a.lane, a.gross_mass) for a in arr]
     logs = np.asarray(bag.topics["/vbi/ground_truth/traffic"].log_time)
     np.testing.assert_array_equal(logs, sim.stamp_ns(np.array([a.time for a in arr])))
+    # the monitoring figure's data from the bag alone
+    from vbi_ros.plots.monitoring import monitoring_series, plot_monitoring
+    d = monitoring_series(bag)
+    assert d["traffic_count"][0] == pytest.approx(len(arr) * 3600.0 / 45.0)
+    assert d["onset_h"] == pytest.approx(12.0 + 15.0 / 3600.0)
+    f = np.array([g["frequencies_damaged_hz"][0] for g in
+                  (json.loads(m) for m in bag.topics["/vbi/ground_truth"].messages)])
+    assert d["f1_hz"][0] == pytest.approx(f[0] * np.sqrt(sim.modulus_ratio_at(0)), rel=1e-15)
+    assert d["f1_hz"][-1] == pytest.approx(f[-1] * np.sqrt(sim.modulus_ratio_at(45000)), rel=1e-15)
+    plot_monitoring(bag, tmp_path / "monitoring.png")
+    assert (tmp_path / "monitoring.png").stat().st_size > 10_000

@@ -5,7 +5,10 @@ BAG_OR_RUN is a bag directory (``vbi-ros simulate --bag``, a recording) or a ``.
 ``time_histories.png`` (bridge sensors), ``spectra.png`` (Welch PSD with the intact and
 damaged natural frequencies of the ground truth marked), ``vehicle.png`` (body and axle
 accelerations, bounce, pitch), ``contact.png`` (tyre contact forces) and, with ``--compare``,
-``compare.png`` (intact vs damaged spectra and frequency changes).
+``compare.png`` (intact vs damaged spectra and frequency changes). ``--monitoring`` (a bag of
+a monitoring run: docs/monitoring.md) writes ``monitoring.png`` alone: structure temperature,
+f1 from the ground truth, traffic count per hour and an accelerometer's RMS per 10 min against
+clock time, damage onset marked.
 """
 from __future__ import annotations
 
@@ -23,6 +26,11 @@ def add_parser(sub) -> None:
                    help="directory for the PNGs (default: BAG_OR_RUN + '_plots')")
     p.add_argument("--compare", type=Path, metavar="OTHER",
                    help="a second bag or .npz (e.g. the intact bridge) to compare with")
+    p.add_argument("--monitoring", action="store_true",
+                   help="the long-term monitoring figure of a bag (monitoring.png) instead")
+    p.add_argument("--accel", metavar="ID", default=None,
+                   help="with --monitoring: the accelerometer of the RMS panel (default: "
+                   "the middle one by id)")
     p.set_defaults(func=run)
 
 
@@ -64,8 +72,28 @@ def make_plots(run_path, out_dir, compare=None) -> list[Path]:
     return written
 
 
+def make_monitoring_plot(bag_path, out_dir, accel_id=None) -> Path:
+    """``monitoring.png`` of the monitoring bag at ``bag_path`` in ``out_dir`` (created)."""
+    from vbi_ros.bags.reader import load
+    from vbi_ros.plots.monitoring import plot_monitoring
+
+    if not Path(bag_path).is_dir():
+        raise ConfigError(f"{bag_path}: --monitoring needs a bag directory")
+    bag = load(bag_path)
+    out_dir = Path(out_dir)
+    if out_dir.exists() and not out_dir.is_dir():
+        raise ConfigError(f"--out {out_dir}: exists and is not a directory")
+    out_dir.mkdir(parents=True, exist_ok=True)
+    path = out_dir / "monitoring.png"
+    plot_monitoring(bag, path, accel_id)
+    return path
+
+
 def run(args) -> int:
     out = args.out if args.out is not None else default_out(args.run)
+    if args.monitoring:
+        print(make_monitoring_plot(args.run, out, args.accel))
+        return 0
     for p in make_plots(args.run, out, args.compare):
         print(p)
     return 0
