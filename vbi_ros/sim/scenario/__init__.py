@@ -42,6 +42,7 @@ Bad input raises :class:`ScenarioError` (a :class:`~vbi_ros.errors.ConfigError`)
 from __future__ import annotations
 
 from vbi_ros.physics.vehicles import AXLE_ROLL_FACTOR
+from vbi_ros.sim.scenario.ambient import Ambient, KaimalSpectrum, WhiteNoiseSpectrum
 from vbi_ros.sim.scenario.bridge import (
     Bridge,
     Crack,
@@ -65,6 +66,8 @@ from vbi_ros.sim.scenario.checks import (
     _divides,
     _semantic,
 )
+from vbi_ros.sim.scenario.damage import CrackSchedule, Damage
+from vbi_ros.sim.scenario.environment import CsvTemperature, DailyTemperature, Environment
 from vbi_ros.sim.scenario.fields import (
     POSITION_TOL,
     Float,
@@ -84,7 +87,14 @@ from vbi_ros.sim.scenario.loading import (
     scenario_from_dict,
 )
 from vbi_ros.sim.scenario.messages import ScenarioError, format_errors
-from vbi_ros.sim.scenario.model import Scenario, _type_first, scenario_hash
+from vbi_ros.sim.scenario.model import (
+    MONITORING_KEYS,
+    MONITORING_SECTIONS,
+    UNBOUNDED_STEPS,
+    Scenario,
+    _type_first,
+    scenario_hash,
+)
 from vbi_ros.sim.scenario.numerics import (
     PERIOD_ERROR_WARN,
     _newmark_critical,
@@ -99,7 +109,7 @@ from vbi_ros.sim.scenario.road import (
     RoughRoad,
     SmoothRoad,
 )
-from vbi_ros.sim.scenario.run import AfterLastVehicle, Output, Solver
+from vbi_ros.sim.scenario.run import UNBOUNDED, AfterLastVehicle, Output, Solver, parse_duration
 from vbi_ros.sim.scenario.schema import (
     SCHEMA_ID,
     default_schema_path,
@@ -120,6 +130,7 @@ from vbi_ros.sim.scenario.sensors import (
     StrainGauge,
     TemperatureSensor,
 )
+from vbi_ros.sim.scenario.traffic import CarTemplate, Distribution, Lane, Traffic, TruckTemplate
 from vbi_ros.sim.scenario.vehicles import (
     MovingForce,
     MovingMass,
@@ -143,6 +154,11 @@ __all__ = [
     "apply_overrides", "default_schema_path", "dt_warning", "format_errors", "json_schema",
     "json_schema_text", "list_presets", "load_scenario", "newmark_period_error", "parse_override",
     "preset_text", "scenario_from_dict", "scenario_hash", "write_json_schema",
+    # long-term monitoring (issue 15)
+    "MONITORING_KEYS", "MONITORING_SECTIONS", "UNBOUNDED", "UNBOUNDED_STEPS", "Ambient",
+    "CarTemplate", "CrackSchedule", "CsvTemperature", "DailyTemperature", "Damage",
+    "Distribution", "Environment", "KaimalSpectrum", "Lane", "Traffic", "TruckTemplate",
+    "WhiteNoiseSpectrum", "parse_duration",
 ]
 # private names other modules and tests use (kept importable from the package)
 _PRIVATE = (_Model, _divides, _semantic, _type_first, _newmark_critical, _parse_yaml,

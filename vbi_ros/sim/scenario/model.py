@@ -11,15 +11,24 @@ import yaml
 from pydantic import Field, model_validator
 
 from vbi_ros.sim.scenario import checks
+from vbi_ros.sim.scenario.ambient import Ambient
 from vbi_ros.sim.scenario.bridge import Bridge, Crack
 from vbi_ros.sim.scenario.checks import _divides
-from vbi_ros.sim.scenario.fields import Int, _Model
+from vbi_ros.sim.scenario.damage import Damage
+from vbi_ros.sim.scenario.environment import Environment
+from vbi_ros.sim.scenario.fields import Float, Int, PosFloat, _Model
 from vbi_ros.sim.scenario.road import Road, RoughRoad, SmoothRoad
-from vbi_ros.sim.scenario.run import AfterLastVehicle, Output, Solver
+from vbi_ros.sim.scenario.run import UNBOUNDED, AfterLastVehicle, Output, Solver
 from vbi_ros.sim.scenario.sensors import Sensor
+from vbi_ros.sim.scenario.traffic import Traffic
 from vbi_ros.sim.scenario.vehicles import Vehicle
 from vbi_ros.sim.scenario.yaml_io import _FlowListDumper
 
+#: the long-term monitoring sections, and every key they bring
+MONITORING_SECTIONS = ("traffic", "environment", "ambient", "damage")
+MONITORING_KEYS = MONITORING_SECTIONS + ("start_hour", "truth_rate")
+#: step count standing for an unbounded run (2^62 steps: 146 000 years at dt = 1 ms)
+UNBOUNDED_STEPS = 2 ** 62
 
 class Scenario(_Model):
     """One simulation run. SI units; x along the bridge from its left end, z up."""
@@ -40,6 +49,20 @@ class Scenario(_Model):
     solver: Solver = Field(default=Solver(), description="Time stepping.")
     sensors: list[Sensor] = Field(default=[], description="Sensors.")
     output: Output = Field(default=Output(), description="Rates and epoch.")
+    # long-term monitoring (issue 15): all optional
+    start_hour: Float = Field(default=0.0, ge=0, lt=24, description=(
+        "Clock hour at t = 0 (the traffic profiles and the daily temperature cycle follow it)."))
+    traffic: Traffic | None = Field(default=None, description=(
+        "Random traffic: lanes of seeded arrivals over vehicle templates; null = none."))
+    environment: Environment | None = Field(default=None, description=(
+        "Structure temperature and E(T); null = constant at the stated E."))
+    ambient: Ambient | None = Field(default=None, description=(
+        "Ambient random load on the deck; null = none."))
+    damage: Damage | None = Field(default=None, description=(
+        "Cracks appearing or growing during the run; null = none."))
+    truth_rate: PosFloat = Field(default=1.0, description=(
+        "Rate of the ground-truth state stream (damage state, temperature, E ratio), Hz; "
+        "published only with an environment or damage section (must divide 1/dt)."))
 
     @model_validator(mode="after")
     def _cross_checks(self) -> "Scenario":
@@ -54,9 +77,22 @@ class Scenario(_Model):
         return 1.0 / self.solver.dt
 
     @property
+    def unbounded(self) -> bool:
+        """True if the run goes on until stopped (``solver.duration: unbounded``)."""
+        return self.solver.duration == UNBOUNDED
+
+    @property
+    def monitoring(self) -> bool:
+        """True if any long-term monitoring section (traffic, environment, ambient, damage)
+        is given."""
+        return any(getattr(self, k) is not None for k in MONITORING_SECTIONS)
+
+    @property
     def duration_s(self) -> float:
-        """Simulated time, s (after_last_vehicle resolved)."""
+        """Simulated time, s (after_last_vehicle resolved; inf if unbounded)."""
         d = self.solver.duration
+        if d == UNBOUNDED:
+            return math.inf
         if isinstance(d, AfterLastVehicle):
             L = self.bridge.length
             return max(v.exit_time(L) for v in self.vehicles) + d.after_last_vehicle
@@ -64,7 +100,9 @@ class Scenario(_Model):
 
     @property
     def n_steps(self) -> int:
-        """Number of solver steps covering duration_s."""
+        """Number of solver steps covering duration_s (:data:`UNBOUNDED_STEPS` if unbounded)."""
+        if self.unbounded:
+            return UNBOUNDED_STEPS
         return math.ceil(self.duration_s / self.solver.dt - 1e-9)
 
     def decimation(self, sensor_or_rate) -> int:
@@ -96,8 +134,8 @@ class Scenario(_Model):
             "bridge_length": L,
             "bridge_mass": self.bridge.total_mass(),
             "solver_rate": self.solver_rate,
-            "duration": self.duration_s,
-            "n_steps": self.n_steps,
+            "duration": None if self.unbounded else self.duration_s,
+            "n_steps": None if self.unbounded else self.n_steps,
             "road_seed": self.road_seed(),
             "vehicles": {v.id: {"start_x": v.start_x(L), "deck_entry_time": v.deck_entry_time(),
                                 "exit_time": v.exit_time(L)} for v in self.vehicles},
@@ -105,8 +143,15 @@ class Scenario(_Model):
         }
 
     def resolved_dict(self) -> dict:
-        """The full scenario with every default filled in (JSON types; loads back unchanged)."""
-        return _type_first(self.model_dump(mode="json", by_alias=True))
+        """The full scenario with every default filled in (JSON types; loads back unchanged).
+        Without monitoring sections their keys are left out while at their defaults (a
+        scenario of before issue 15 resolves, and hashes, as it did)."""
+        d = self.model_dump(mode="json", by_alias=True)
+        if not self.monitoring:
+            for k in MONITORING_KEYS:
+                if d.get(k) == Scenario.model_fields[k].default:
+                    d.pop(k, None)
+        return _type_first(d)
 
     def to_yaml(self) -> str:
         """The resolved scenario as YAML (comments dropped)."""

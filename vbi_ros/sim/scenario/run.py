@@ -1,11 +1,41 @@
 """Solver (Newmark time stepping, duration) and output (rates, epoch) settings."""
 from __future__ import annotations
 
-from typing import Annotated, Any, Union
+import re
+from typing import Annotated, Any, Literal, Union
 
-from pydantic import Discriminator, Field, Tag
+from pydantic import BeforeValidator, Discriminator, Field, StringConstraints, Tag
 
 from vbi_ros.sim.scenario.fields import Float, PosFloat, _Model
+
+#: the run duration forms: seconds, "24h"-style text, or "unbounded" (issue 15)
+UNBOUNDED = "unbounded"
+_UNITS = {"": 1.0, "s": 1.0, "sec": 1.0, "min": 60.0, "m": 60.0, "h": 3600.0, "hr": 3600.0,
+          "d": 86400.0, "day": 86400.0, "days": 86400.0}
+_DURATION_RE = re.compile(r"\s*([0-9]*\.?[0-9]+(?:[eE][-+]?[0-9]+)?)\s*([a-z]*)\s*")
+#: the text form as a JSON Schema pattern (units as :data:`_UNITS`)
+DURATION_PATTERN = (r"^\s*[0-9]*\.?[0-9]+([eE][-+]?[0-9]+)?\s*"
+                    r"(s|sec|min|m|h|hr|d|day|days)?\s*$")
+
+
+def parse_duration(value: Any) -> Any:
+    """``"24h"``, ``"90min"``, ``"86400"``, ``"2.5d"``, ``"30s"`` -> seconds (float);
+    ``"unbounded"`` stays; numbers and mappings pass through (the model checks them).
+
+    Raises:
+        ValueError: text that is none of these (one line, naming the forms allowed).
+    """
+    if not isinstance(value, str):
+        return value
+    text = value.strip().lower()
+    if text == UNBOUNDED:
+        return UNBOUNDED
+    m = _DURATION_RE.fullmatch(text)
+    if m is None or m.group(2) not in _UNITS:
+        raise ValueError(f"{value!r} is not a time: give seconds (86400), a number "
+                         "with a unit s, min, h or d (24h, 90min), or 'unbounded'")
+    return float(m.group(1)) * _UNITS[m.group(2)]
+
 
 
 class AfterLastVehicle(_Model):
@@ -15,6 +45,8 @@ class AfterLastVehicle(_Model):
 
 
 def _duration_tag(v: Any) -> str:
+    if v == UNBOUNDED:
+        return "unbounded"
     return "after" if isinstance(v, (dict, AfterLastVehicle)) else "seconds"
 
 
@@ -24,10 +56,16 @@ class Solver(_Model):
     dt: Float = Field(default=1e-3, gt=0, description="Time step, s.")
     duration: Annotated[
         Union[Annotated[PosFloat, Tag("seconds")],
-              Annotated[AfterLastVehicle, Tag("after")]],
-        Discriminator(_duration_tag),
+              Annotated[AfterLastVehicle, Tag("after")],
+              Annotated[Literal["unbounded"], Tag("unbounded")],
+              # text with a unit ("24h"): converted to seconds before validation (the member
+              # is never chosen; it states the form in the JSON Schema)
+              Annotated[str, StringConstraints(pattern=DURATION_PATTERN), Tag("text")]],
+        Discriminator(_duration_tag), BeforeValidator(parse_duration),
     ] = Field(default=AfterLastVehicle(after_last_vehicle=2.0), description=(
-        "Simulated time, s, or {after_last_vehicle: T}: until the last vehicle has left + T s."))
+        "Simulated time: seconds (86400) or with a unit (24h, 90min, 2d); "
+        "{after_last_vehicle: T}: until the last vehicle has left + T s; unbounded: until "
+        "stopped (the sim node only)."))
     beta: Float = Field(default=0.25, ge=0, le=0.5, description=(
         "Newmark beta, 0 to 1/2 (1/4: average acceleration)."))
     gamma: Float = Field(default=0.5, ge=0.5, le=1.0, description=(
