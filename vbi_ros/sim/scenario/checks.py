@@ -9,9 +9,12 @@ from pydantic import ValidationError
 from pydantic_core import InitErrorDetails, PydanticCustomError
 
 from vbi_ros.physics import crack as pcrack
+from vbi_ros.physics import damage as pd
+from vbi_ros.physics import environment as pe
 from vbi_ros.physics import newmark
 from vbi_ros.sim import kinds
 from vbi_ros.sim.scenario.bridge import HaunchPiece, RectangularPiece, TabulatedPiece
+from vbi_ros.sim.scenario.environment import DailyTemperature
 from vbi_ros.sim.scenario.fields import POSITION_TOL
 from vbi_ros.sim.scenario.run import AfterLastVehicle
 from vbi_ros.sim.scenario.sensors import BridgeSensor, VehicleSensor
@@ -60,6 +63,7 @@ def check(scn: Scenario) -> None:
     _vehicles(scn, errs)
     rate = _rates(scn, errs)
     _sensors(scn, errs, rate)
+    _monitoring(scn, errs, rate)
     if errs:
         raise ValidationError.from_exception_data("Scenario", errs)
 
@@ -171,7 +175,8 @@ def _rates(scn: Scenario, errs: list[InitErrorDetails]) -> float:
                               f"solver rate 1/dt must be <= {MAX_SOLVER_RATE:g} Hz)",
                               scn.solver.dt))
         raise ValidationError.from_exception_data("Scenario", errs)
-    if isinstance(scn.solver.duration, AfterLastVehicle) and not scn.vehicles:
+    if isinstance(scn.solver.duration, AfterLastVehicle) and not scn.vehicles \
+            and scn.traffic is None:
         errs.append(_semantic(("solver", "duration"),
                               "after_last_vehicle needs at least one vehicle; give seconds"))
     for key in ("clock_rate", "marker_rate"):
@@ -254,3 +259,92 @@ def warnings(scn: Scenario) -> list[str]:
                 out.append(f"vehicles[{i}]: still on the deck when the run ends "
                            f"({scn.duration_s:g} s; it leaves at {v.exit_time(L):.4g} s)")
     return out
+
+
+def _monitoring(scn: Scenario, errs: list[InitErrorDetails], rate: float) -> None:
+    """The long-term monitoring sections (issue 15) against the rest of the scenario."""
+    if _divides(scn.truth_rate, rate) is None:
+        errs.append(_semantic(("truth_rate",), f"{scn.truth_rate:g} Hz must divide the "
+                              f"solver rate 1/dt = {rate:g} Hz", scn.truth_rate))
+    if scn.traffic is not None and scn.vehicles:
+        errs.append(_semantic(("vehicles",), "give either vehicles (a fixed list) or "
+                              "traffic (a random stream), not both (not supported yet)"))
+    elif isinstance(scn.solver.duration, AfterLastVehicle) and scn.traffic is not None:
+        errs.append(_semantic(("solver", "duration"), "after_last_vehicle cannot end a run "
+                              "with traffic (its vehicles never stop coming); give seconds "
+                              "(e.g. 24h) or unbounded"))
+    errs += [_semantic(loc, msg) for loc, msg in _monitoring_problems(scn)]
+
+
+def _monitoring_problems(scn) -> list[tuple[tuple, str]]:
+    """Problems of the monitoring sections that need the whole scenario, as
+    ``(location, message)``: a crack schedule deeper than the section, after the end of the
+    run, off the deck or on a support/crack; a fleet the physics refuses; a temperature CSV
+    that does not cover the run; a modulus ratio <= 0."""
+    errs: list[tuple[tuple, str]] = []
+    br = scn.bridge
+    L = br.length
+    unbounded = scn.unbounded
+    if unbounded:
+        end = math.inf
+    elif isinstance(scn.solver.duration, AfterLastVehicle) and not scn.vehicles:
+        return errs + (scn.traffic.check(scn.start_hour) if scn.traffic is not None else [])
+    else:
+        end = scn.duration_s
+    if scn.traffic is not None:
+        errs += scn.traffic.check(scn.start_hour)
+    if scn.damage is not None:
+        xs = [c.x for c in scn.cracks]
+        for i, g in enumerate(scn.damage.cracks):
+            loc = ("damage", "cracks", i)
+            if not 1e-6 < g.x < L - 1e-6:
+                errs.append((loc + ("x",), f"{g.x:g} m is not inside the bridge (0 < x < {L:g} m)"))
+                continue
+            if any(abs(s.x - g.x) <= 1e-6 for s in br.supports):
+                errs.append((loc + ("x",), f"{g.x:g} m is on a support"))
+                continue
+            if any(abs(x - g.x) <= 1e-6 for x in xs) or any(
+                    abs(o.x - g.x) <= 1e-6 for o in scn.damage.cracks[:i]):
+                errs.append((loc + ("x",), f"{g.x:g} m already has a crack"))
+                continue
+            h = br.height(g.x)
+            if len(g.depths) == len(g.times) and max(g.depths) >= h:
+                errs.append((loc + ("depths",), f"{max(g.depths):g} m is not below the section "
+                             f"height {h:g} m at x = {g.x:g} m"))
+                continue
+            try:
+                pd.validate_growth(g.physics(), h, end)
+            except ValueError as exc:
+                msg = str(exc).split(": ", 1)[-1]
+                key = "times" if "time" in msg and "depth" not in msg else "depths"
+                errs.append((loc + (key,), msg))
+    env = scn.environment
+    if env is not None:
+        try:
+            temp = env.temperature.physics(scn.start_hour, 0)
+        except ValueError as exc:
+            errs.append((("environment", "temperature"), " ".join(str(exc).split())))
+            temp = None
+        if isinstance(temp, pe.TemperatureTable):
+            if unbounded:
+                errs.append((("environment", "temperature"), "a temperature CSV ends; it "
+                             "cannot drive an unbounded run (give solver.duration)"))
+            elif temp.times[0] > 0 or temp.times[-1] < end:
+                errs.append((("environment", "temperature"), f"the CSV covers t = "
+                             f"{temp.times[0]:g} to {temp.times[-1]:g} s; the run needs 0 to "
+                             f"{end:g} s"))
+        if isinstance(env.temperature, DailyTemperature):
+            d = env.temperature
+            lo = d.mean - d.daily_amplitude - d.yearly_amplitude - 6 * d.noise_std
+            hi = d.mean + d.daily_amplitude + d.yearly_amplitude + 6 * d.noise_std
+            for T in (lo, hi):
+                if 1.0 + env.k_E_value * (T - env.T_ref) <= 0:
+                    errs.append((("environment", "k_E"), f"E(T)/E_ref = 1 + k_E (T - T_ref) "
+                                 f"reaches <= 0 at T = {T:g} deg C (k_E = {env.k_E_value:g} /K)"))
+                    break
+    if scn.ambient is not None and scn.ambient.span is not None:
+        x0, x1 = scn.ambient.span
+        if not 0.0 <= x0 < x1 <= L:
+            errs.append((("ambient", "span"), f"must satisfy 0 <= x0 < x1 <= {L:g} m, got "
+                         f"[{x0:g}, {x1:g}]"))
+    return errs
