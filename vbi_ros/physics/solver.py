@@ -311,6 +311,8 @@ class CoupledSolver:
     gives the same bits as with every run in the tables.
     """
 
+    _kt: KernelTables   # the kernel's tables of the live chunk (_build_tables)
+
     def __init__(self, modes: ModalBasis, vehicles: Sequence[VehicleRun] = (), road=None,
                  damping: float | Sequence[float] | np.ndarray = 0.0, dt: float = 1e-3, beta: float = 0.25,
                  gamma: float = 0.5, q0=None, qd0=None, backend: str = "auto", kinks=(), *,
@@ -958,12 +960,14 @@ class CoupledSolver:
         n_steps = int(n_steps)
         if n_steps < 0:
             raise InputError(f"n_steps must be >= 0, got {n_steps}")
-        return self._run(n_steps, keep=True)
+        hist = self._run(n_steps, keep=True)
+        assert hist is not None   # keep=True returns the history
+        return hist
 
     def _run(self, n_steps: int, keep: bool) -> History | None:
         """``n_steps`` steps in segments that stay within one chunk (one live set, one table
         layout); the history of the whole call when ``keep``."""
-        segs = []
+        segs: list[tuple] = []
         i = 0
         while i < n_steps or (keep and not segs):
             if self._ev:

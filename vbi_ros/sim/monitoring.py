@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
@@ -150,7 +151,7 @@ def _model(a):
 class Thermal:
     """The structure temperature ``T(t)`` and ``E(T)/E_ref`` of the scenario's environment."""
 
-    model: object            # TemperatureModel | TemperatureTable
+    model: Any               # TemperatureModel | TemperatureTable
     k_E: float
     T_ref: float
     update_steps: int        # the E ratio is held over blocks of this many solver steps

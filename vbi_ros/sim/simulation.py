@@ -22,6 +22,7 @@ from contextlib import contextmanager
 from dataclasses import dataclass, field
 from pathlib import Path
 from types import SimpleNamespace
+from typing import Any
 
 import numpy as np
 
@@ -295,13 +296,14 @@ class Simulation:
         with _located(self.name, "bridge (modal analysis of the pieces, supports and cracks)"):
             self.modes = _beam_modes(scenario, self.beam)
         self.base_beam, self.base_modes = self.beam, self.modes
-        self.timeline = None
+        self.timeline: Any = None   # the DamageTimeline of a damage section
         self._states: dict[int, tuple] = {}
         if scenario.damage is not None:
             with _located(self.name, "damage"):
-                self.timeline = monitoring.build_damage(scenario, self.beam)
-            self._change_steps = monitoring.change_steps(self.timeline, self.dt)
-            n = len(self.timeline)
+                self.timeline = timeline = monitoring.build_damage(scenario, self.beam)
+            assert timeline is not None   # a damage section builds a timeline
+            self._change_steps = monitoring.change_steps(timeline, self.dt)
+            n = len(timeline)
             if n > 1:
                 budget.notify(f"damage timeline: {n} states, a modal analysis each...")
             with _located(self.name, "damage (modal analysis of a damage state)"):
@@ -339,7 +341,9 @@ class Simulation:
         if scn.monitoring:
             self._reset_monitoring()
         else:
-            self._thermal = self._traffic = self._ambient = None
+            self._thermal: monitoring.Thermal | None = None
+            self._traffic: monitoring.TrafficSource | None = None
+            self._ambient = None
             with _located(self.name, "road"):
                 self.road = build.build_road(scn, self.runs, seed=self._road_seed)
             with _located(self.name, "solver (with the vehicles and road)"):
@@ -393,7 +397,7 @@ class Simulation:
                                                      self.seeds["ambient"])
         self._ratio = 1.0
         self._ratio_block = -1
-        options = {"kinks": [c.x for c in self.beam.cracks]}
+        options: dict[str, Any] = {"kinks": [c.x for c in self.beam.cracks]}
         if self._traffic is not None:
             options["stream"] = True
         if self._ambient is not None:
@@ -659,7 +663,7 @@ class Simulation:
         fixed steps, so the results do not depend on ``n_steps``)."""
         n = int(min(max(int(n_steps), 0), self.steps_left))
         batch = Batch(step0=self.step_count, step1=self.step_count + n)
-        out = {info.id: ([], [], []) for info in self.sensors}
+        out: dict[str, tuple[list, list, list]] = {info.id: ([], [], []) for info in self.sensors}
         first_step = None
         if self._pending0:
             self._sample(0, self._current_rows(), out)

@@ -210,7 +210,11 @@ class Lane(_Model):
             return _pt().RateProfile(rate=self.rate, start_hour=start_hour)
         if self.hourly is not None:
             return _pt().RateProfile(hourly=tuple(self.hourly), start_hour=start_hour)
-        rows = tuple(self.table) if self.table is not None else read_rate_csv(self.csv)
+        if self.table is not None:
+            rows = tuple(self.table)
+        else:
+            assert self.csv is not None   # exactly one of rate, hourly, table, csv (validated)
+            rows = read_rate_csv(self.csv)
         return _pt().RateProfile(table=rows, start_hour=start_hour)
 
 
