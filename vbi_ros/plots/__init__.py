@@ -2,4 +2,4 @@
 shared look; one module per kind of figure (e.g. :mod:`.modes`)."""
 
 # the public submodules (imported on use, not here)
-__all__ = ["data", "modes", "runs", "style"]
+__all__ = ["data", "modes", "monitoring", "runs", "style"]

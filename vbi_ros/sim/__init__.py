@@ -2,4 +2,5 @@
 (:mod:`.simulation`) and its sensor models (:mod:`.sensors`)."""
 
 # the public submodules (imported on use, not here)
-__all__ = ["budget", "build", "kinds", "pacing", "scenario", "scene", "sensors", "simulation"]
+__all__ = ["budget", "build", "kinds", "monitoring", "pacing", "scenario", "scene", "sensors",
+           "simulation"]
