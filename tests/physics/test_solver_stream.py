@@ -128,7 +128,11 @@ def test_retired_run_is_inactive_with_zero_contact_force():
     last = np.flatnonzero(vh.active)[-1]
     assert np.all(vh.contact_force[last + 1:] == 0) and not vh.active[last + 1:].any()
     s.advance(5000)
-    assert len(s.live_ids) == 0 and s.vehicle_states == []
+    assert not any(v.active for v in s.vehicle_states)
+    (nid,) = s.add_runs([VehicleRun(SprungMass(1000.0, 4e4), 20.0, entry_time=s.t + 1.0,
+                                    approach=0.0)])
+    s.advance(5000)
+    assert list(s.live_ids) == [nid]          # the retired run left when the new one joined
 
 
 # ---------------------------------------------------------------- external modal force

@@ -303,11 +303,12 @@ class CoupledSolver:
         side of the modal equations (e.g. ``AmbientLoad.modal_forces``); queried once per
         chunk of steps, in time order
 
-    Cost follows the deck: only *live* runs (those whose ``[start, end]`` overlaps the chunk
-    of steps being prepared, 16..4096 steps) are in the solver's tables and state; a run
-    joins when its start comes within the next chunk and leaves at the first chunk after it
-    became inactive. Which runs are live changes no arithmetic on the others: a fixed list
-    gives the same bits as with every run in the tables.
+    Cost follows the deck: only *live* runs are in the solver's tables and state; a run
+    joins when its start comes within the next chunk of steps being prepared (16..4096
+    steps) and leaves, once inactive, at the next chunk where runs join (or where the retired
+    runs are at least 4 and as many as the others). Which runs are live changes no
+    arithmetic on the others: a fixed list gives the same bits as with every run in the
+    tables.
     """
 
     def __init__(self, modes: ModalBasis, vehicles: Sequence[VehicleRun] = (), road=None,
@@ -436,7 +437,11 @@ class CoupledSolver:
         new = []
         while self._pending and self._pending[0][0] - tol <= horizon:
             new.append(heapq.heappop(self._pending)[1])
-        if len(keep) == len(old) and not new:
+        # retired runs leave with the next change of layout, or once they are as many as
+        # the others (and >= 4): a retired run costs next to nothing, a new layout splits
+        # the history of the call
+        n_ret = len(old) - len(keep)
+        if not new and (n_ret == 0 or n_ret < max(4, len(keep))):
             return
         pos = {i: p for p, i in enumerate(old)}
         off, wsl = self._off, self._wslice
@@ -960,9 +965,11 @@ class CoupledSolver:
         return self._run(n_steps, keep=True)
 
     def _run(self, n_steps: int, keep: bool) -> History | None:
-        """``n_steps`` steps in segments that stay within one chunk (one live set, one table
-        layout); the history of the whole call when ``keep``."""
-        segs = []
+        """``n_steps`` steps in pieces that stay within one chunk (one live set, one table
+        layout); the history of the whole call when ``keep`` (one set of arrays per live
+        layout, filled piece by piece)."""
+        segs: list = []     # [first step, live ids, DOF offsets, wheel offsets, arrays, rows used]
+        bridge = self._history_arrays(n_steps)[:4] if keep else None   # T, Q, QD, QDD
         i = 0
         while i < n_steps or (keep and not segs):
             if self._ev:
@@ -970,7 +977,15 @@ class CoupledSolver:
             s = self._step_index + 1
             k = self._row(s)            # a new chunk (and live set) when s is past this one
             m = min(n_steps - i, self._chunk - k)
-            arr = self._history_arrays(m)
+            if not segs or not np.array_equal(segs[-1][1], self._live):
+                veh = self._history_arrays(n_steps - i if keep else m, vehicles_only=True)
+                segs.append([s, self._live.copy(), self._off.copy(), self._wslice.copy(), veh, 0])
+            seg = segs[-1]
+            u = seg[5]
+            bq = tuple(x[i:i + m] for x in bridge) if keep else \
+                self._history_arrays(m)[:4]
+            arr = bq + tuple(x[u:u + m] for x in seg[4])
+            seg[5] = u + m
             if self._use_kernel:
                 self._advance_kernel(m, *arr)
             else:
@@ -987,15 +1002,18 @@ class CoupledSolver:
                     XW[r] = self._bX[kk]
                     XV[r] = self._bxv[kk]
                     ACT[r] = self._active
-            if keep:
-                segs.append((s, self._live.copy(), self._off.copy(), self._wslice.copy(), arr))
+            if not keep:
+                segs.clear()
             i += m
-        return self._assemble(segs) if keep else None
+        if not keep:
+            return None
+        return self._assemble(bridge, [(g[0], g[1], g[2], g[3], tuple(x[:g[5]] for x in g[4]))
+                                       for g in segs])
 
-    def _assemble(self, segs: list) -> History:
-        """One :class:`History` from the segments of a call (each with its live layout)."""
-        T, Q, QD, QDD = (np.concatenate([g[4][a] for g in segs]) if len(segs) > 1 else segs[0][4][a]
-                         for a in range(4))
+    def _assemble(self, bridge: tuple, segs: list) -> History:
+        """One :class:`History` from the bridge rows of a call and its segments (one per
+        live layout: first step, live ids, offsets, vehicle arrays)."""
+        T, Q, QD, QDD = bridge
         if self.stream:
             ids = sorted(set().union(*(set(int(i) for i in g[1]) for g in segs)))
         else:
@@ -1008,7 +1026,9 @@ class CoupledSolver:
                 if p < len(live) and live[p] == rid:
                     parts.append(self._segment_rows(arr, off, wsl, p))
                 else:
-                    parts.append(self._offline_rows(rid, s0, arr[0]))
+                    m = len(arr[0])
+                    t = (s0 + np.arange(m)) * self.dt
+                    parts.append(self._offline_rows(rid, s0, t))
             if len(parts) == 1:
                 y, yd, ydd, x, xw, F, act = parts[0]
             else:
@@ -1022,7 +1042,7 @@ class CoupledSolver:
     @staticmethod
     def _segment_rows(arr, off, wsl, p):
         """Rows of live run ``p`` of a segment's layout: y, yd, ydd, x, contact_x, F, active."""
-        T, Q, QD, QDD, Y, YD, YDD, F, XW, XV, ACT = arr
+        Y, YD, YDD, F, XW, XV, ACT = arr
         sd, sw = slice(off[p], off[p + 1]), slice(wsl[p], wsl[p + 1])
         return Y[:, sd], YD[:, sd], YDD[:, sd], XV[:, p], XW[:, sw], F[:, sw], ACT[:, p]
 
@@ -1041,10 +1061,15 @@ class CoupledSolver:
         xw = x[:, None] + float(r.direction) * np.array([w.dx for w in r.model.wheels])[None, :]
         return y, yd, ydd, x, xw, np.zeros((m, nw)), np.zeros(m, bool)
 
-    def _history_arrays(self, n_steps: int) -> tuple[np.ndarray, ...]:
+    def _history_arrays(self, n_steps: int, vehicles_only: bool = False) -> tuple[np.ndarray, ...]:
         """Empty history arrays for ``n_steps`` steps: T (n,), Q, QD, QDD (n, n_modes), Y, YD,
-        YDD (n, n_vdof), F, XW (n, n_wheels), XV, ACT (n, live runs)."""
+        YDD (n, n_vdof), F, XW (n, n_wheels), XV, ACT (n, live runs); only the last seven
+        with ``vehicles_only``."""
         nm, N, nw, nv = self.n_modes, self.n_vdof, self.n_wheels, len(self._live)
+        if vehicles_only:
+            Y, YD, YDD = (np.empty((n_steps, N)) for _ in range(3))
+            return (Y, YD, YDD, np.empty((n_steps, nw)), np.empty((n_steps, nw)),
+                    np.empty((n_steps, nv)), np.empty((n_steps, nv), bool))
         T = np.empty(n_steps)
         Q, QD, QDD = (np.empty((n_steps, nm)) for _ in range(3))
         Y, YD, YDD = (np.empty((n_steps, N)) for _ in range(3))
