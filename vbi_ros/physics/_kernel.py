@@ -185,11 +185,18 @@ def _lu_subst(A: np.ndarray, piv: np.ndarray, b: np.ndarray, m: int) -> None:
 
 
 @_njit
-def woodbury_cheaper(m: int, n: int) -> bool:
-    """True when the Woodbury solve (an m x m system, ~3 m^2 n + m^3 / 1.5 flops) is cheaper
-    than forming and solving the n x n matrix (~2 n^2 m + n^3 / 1.5) for m contact points on
-    the deck and n modes."""
-    return 3.0 * m * m * n + m * m * m / 1.5 <= 2.0 * n * n * m + n * n * n / 1.5
+def woodbury_cheaper(m: int, n: int, nder: int = 1) -> bool:
+    """True when the Woodbury solve (an m x m system) is expected to be faster than forming
+    and solving the n x n matrix, for m contact points on the deck, n modes and ``nder``
+    mode derivatives in use (1 values, 2 + slopes, 3 + curvatures).
+
+    Time model fitted to both paths forced in B3 (benchmarks/bench_b3_scaling.py, 7-DOF
+    trucks, 10-100 modes, 4-100 points; this AMD EPYC, ns): Woodbury ``2 nder m^2 n + 1.3 m^3``
+    (the products ``phi^(d) D^-1 phi^T``, K0 symmetric, and the m x m LU), the n x n path
+    ``1.2 n^2 m + 0.8 n^3`` (the rank-m update of the matrix and its LU). The flop count used
+    before (3 m^2 n + m^3 / 1.5 against 2 n^2 m + n^3 / 1.5) overrated Woodbury for values
+    only (nder = 1) and underrated the n x n LU."""
+    return 2.0 * nder * m * m * n + 1.3 * m * m * m <= 1.2 * n * n * m + 0.8 * n * n * n
 
 
 class Newmark(NamedTuple):
@@ -737,9 +744,9 @@ def run_steps(k0: int, k1: int, i0: int, chunk: ChunkTable, wact: np.ndarray, va
     points: the Woodbury matrix and its LU factors) and on the predicted state, so the chain
     of dependent operations from the predictor to the new accelerations stays short.
     ``st`` (:class:`State`) is updated in place; rows i0.. of ``rows`` (:class:`Rows`) are
-    written. ``path`` picks the modal solve: 0 the cheaper in flops, 1 Woodbury, 2 the n x n
-    matrix (both exact; forcing one is for tests and benchmarks). Returns -1 on success,
-    else the chunk row that was singular.
+    written. ``path`` picks the modal solve: 0 the faster by :func:`woodbury_cheaper`, 1
+    Woodbury, 2 the n x n matrix (both exact; forcing one is for tests and benchmarks).
+    Returns -1 on success, else the chunk row that was singular.
     """
     P, R, onp, Fx = chunk
     cc, ck = nk.cc, nk.ck
@@ -801,7 +808,7 @@ def run_steps(k0: int, k1: int, i0: int, chunk: ChunkTable, wact: np.ndarray, va
         # ---- geometry only: points on the deck, Woodbury matrix and its factors ----
         m = _deck_points(onp, k, pact, veh.pveh, idx, vlo, vhi)
         # Woodbury or the n x n matrix, whichever is cheaper (or as ``path`` forces)
-        wood = m > 0 and (path == 1 or path == 0 and woodbury_cheaper(m, n))
+        wood = m > 0 and (path == 1 or path == 0 and woodbury_cheaper(m, n, nder))
         if wood and not _woodbury_factor(P, k, idx, m, slope, curv, Dinv, C0, C1, C2, vlo, vhi,
                                          U, K0, K1, K2, M, piv):
             return k

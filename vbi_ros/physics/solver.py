@@ -690,8 +690,8 @@ class CoupledSolver:
                                       self._wveh, self._wdx, self._wv, self._wk, self._wc,
                                       self._wm, self._wf0, self._c_b, self._k_b, self.dt,
                                       self.beta, self.gamma)
-        #: modal solve in the kernel: 0 the cheaper in flops, 1 Woodbury, 2 n x n (tests and
-        #: benchmarks force one to compare them)
+        #: modal solve in the kernel: 0 the faster by its time model, 1 Woodbury, 2 n x n
+        #: (tests and benchmarks force one to compare them)
         if not hasattr(self, "_solve_path"):
             self._solve_path = 0
         self._knder = kt.nder
@@ -869,43 +869,61 @@ class CoupledSolver:
     def _solve_acc(self, k: int, dq, vq, dy, vy, cc: float, ck: float, co: dict):
         """Accelerations at time row k from the predicted displacements/velocities (Newmark) or,
         with cc = ck = 0, from the current ones; returns (qdd, ydd, F) with F the contact forces
-        consistent with the returned accelerations."""
-        n, nw = self.n_modes, self.n_wheels
+        consistent with the returned accelerations. Only the active vehicles enter the
+        system (the others have zero accelerations and forces), so the result does not
+        depend on which inactive runs are in the tables."""
+        n, nw, N = self.n_modes, self.n_wheels, self.n_vdof
         P = self._P(k)
-        phi = P[:, :nw]
+        act = self._bact[k]
+        wa, da = act[self._wveh], act[self._dof_veh]
         Rq = -(self._c_b * vq + self._k_b * dq)
         if self._bF.shape[0]:
             Rq = Rq + self._bF[k]
+        if wa.all() and da.all():
+            return self._solve_active(P, self._Lg, self._wv, self._wv2, self._bR[:, k], co,
+                                      self._gv, self._Cv, self._Kv, self._Ayy(act, cc, ck),
+                                      Rq, dq, vq, dy, vy, cc, ck)
+        wi, di = np.flatnonzero(wa), np.flatnonzero(da)
+        Pr = P.reshape(n, 3, nw)[:, :, wi].reshape(n, 3 * len(wi))
+        cor = {key: (val.reshape(3, nw)[:, wi].ravel() if key == "coef3" else val[wi])
+               for key, val in co.items()}
+        aq, ayr, Fr = self._solve_active(
+            Pr, self._Lg[np.ix_(di, wi)], self._wv[wi], self._wv2[wi], self._bR[:, k][:, wi], cor,
+            self._gv[di], self._Cv[np.ix_(di, di)], self._Kv[np.ix_(di, di)],
+            self._Ayy(act, cc, ck)[np.ix_(di, di)], Rq, dq, vq, dy[di], vy[di], cc, ck)
+        ay, F = np.zeros(N), np.zeros(nw)
+        ay[di], F[wi] = ayr, Fr
+        return aq, (ay if N else self._empty), F
+
+    def _solve_active(self, P, Lg, v, v2, r, co, gv, Cv, Kv, Ayy, Rq, dq, vq, dy, vy, cc, ck):
+        """The dense solve of :meth:`_solve_acc` for the wheels and DOFs given (all active)."""
+        n, nw, N = self.n_modes, len(v), len(gv)
+        phi = P[:, :nw]
         if self._pure_force:
             f = co["f0"]
-            Rq -= phi @ f
+            Rq = Rq - phi @ f
             return Rq / (1.0 + cc * self._c_b + ck * self._k_b), self._empty, f
-        v, v2 = self._wv, self._wv2
-        r = self._bR[:, k]
         G = dq @ P                      # phi.dq | phi'.dq | phi''.dq
         Gv = vq @ P[:, :2 * nw]         # phi.vq | phi'.vq
-        Ld, Lv = dy @ self._Lg, vy @ self._Lg
+        Ld, Lv = dy @ Lg, vy @ Lg
         kw, cw, mw = co["kw"], co["cw"], co["mw"]
         u = G[:nw] + r[0]
         ud = Gv[:nw] + v * (G[nw:2 * nw] + r[1])
         uacc = 2 * v * Gv[nw:] + v2 * (G[2 * nw:] + r[2])
         S = kw * (u - Ld) + cw * (ud - Lv)
         Ft = co["f0"] + mw * uacc + S
-        Rq -= phi @ Ft
-        act = self._bact[k]
-        Ry = self._gv - self._Cv @ vy - self._Kv @ dy + self._Lg @ S
-        inact = ~act[self._dof_veh]
-        if inact.any():
-            Ry[inact] = 0.0
+        Rq = Rq - phi @ Ft
+        Ry = gv - Cv @ vy - Kv @ dy + Lg @ S
         sw = co["sw"]
-        A, rhs = self._A, self._rhs
+        A = self._A if N == self.n_vdof else np.empty((n + N, n + N), order="F")
+        rhs = self._rhs if N == self.n_vdof else np.empty(n + N)
         W = P * co["coef3"]             # phi diag(a) phi^T + phi diag(b) phi'^T + phi diag(e) phi''^T
         np.matmul(phi, (W[:, :nw] + W[:, nw:2 * nw] + W[:, 2 * nw:]).T, out=A[:n, :n])
         A[self._diag_q, self._diag_q] += 1.0 + cc * self._c_b + ck * self._k_b
-        if self.n_vdof:
-            A[:n, n:] = (phi * -sw) @ self._Lg.T
-            A[n:, :n] = (self._Lg * -sw) @ phi.T - (self._Lg * co["tw"]) @ P[:, nw:2 * nw].T
-            A[n:, n:] = self._Ayy(act, cc, ck)
+        if N:
+            A[:n, n:] = (phi * -sw) @ Lg.T
+            A[n:, :n] = (Lg * -sw) @ phi.T - (Lg * co["tw"]) @ P[:, nw:2 * nw].T
+            A[n:, n:] = Ayy
         rhs[:n] = Rq
         rhs[n:] = Ry
         _, _, a, info = _dgesv(A, rhs, overwrite_a=1, overwrite_b=0)
@@ -916,8 +934,8 @@ class CoupledSolver:
         # contact forces at the new state: F is linear in the accelerations
         Ga = aq @ P
         Fa = (mw * (Ga[:nw] + cc * 2 * v * Ga[nw:2 * nw] + ck * v2 * Ga[2 * nw:])
-              + kw * ck * (Ga[:nw] - ay @ self._Lg)
-              + cw * (cc * (Ga[:nw] - ay @ self._Lg) + ck * v * Ga[nw:2 * nw]))
+              + kw * ck * (Ga[:nw] - ay @ Lg)
+              + cw * (cc * (Ga[:nw] - ay @ Lg) + ck * v * Ga[nw:2 * nw]))
         return aq, ay, Ft + Fa
 
     def _initial_acceleration(self):
