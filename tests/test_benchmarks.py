@@ -62,12 +62,14 @@ def test_b2_kernel_matches_reference_and_marker_bytes_identical():
 def test_b3_kernel_matches_reference_on_both_modal_solves():
     out = _bench("bench_b3_scaling.py", "--vehicles", "1", "3", "--modes", "6",
                  "--steps", "200")
-    rows = re.findall(r"^\s+(\d+)\s+(\d+)\s+(\d+)\s+\S+\s+\S+\s+(\S+)\s+(woodbury|n x n)", out,
-                      re.M)
+    # vehicles, modes, points, chosen, woodbury, n x n (us/step), rule, faster, numpy, accuracy
+    rows = re.findall(r"^\s+(\d+)\s+(\d+)\s+(\d+)\s+\S+\s+\S+\s+\S+\s+(woodbury|n x n)\s+"
+                      r"(?:woodbury|n x n)\s+\S+\s+(\S+)\s*$", out, re.M)
     assert len(rows) == 2, out
-    assert {r[4] for r in rows} == {"woodbury", "n x n"}   # 3 trucks, 6 modes: n x n
+    assert {r[3] for r in rows} == {"woodbury", "n x n"}   # 3 trucks, 6 modes: n x n
     for r in rows:
-        assert float(r[3]) <= 1e-12, r
+        assert float(r[4]) <= 1e-12, r
+    assert "rule picked the slower path" in out and "cost follows the deck" in out
 
 
 def test_b4_live_run_at_real_time_loses_nothing():
