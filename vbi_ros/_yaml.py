@@ -12,6 +12,8 @@ import yaml
 
 _Dumper = getattr(yaml, "CSafeDumper", yaml.SafeDumper)
 _Loader = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
+#: the safe loader class to subclass (libyaml's C parser when available)
+SafeLoader = _Loader
 
 #: default limits of :func:`load_bounded`
 MAX_BYTES = 4 * 1024 * 1024      # characters of the document

@@ -107,13 +107,17 @@ def test_off_writes_nothing(tmp_path, monkeypatch):
 
 
 def test_a_warm_run_imports_no_modal_or_road_solvers(tmp_path):
+    """... nor scipy.linalg (the solver's one LAPACK call loads scipy's wrapper module alone:
+    vbi_ros.physics._lapack) nor numba's compile-time registries (numba.np.npyimpl: a
+    cached kernel is loaded without them, vbi_ros._jit)."""
     code = ("import sys\n"
             "from vbi_ros.sim.simulation import Simulation\n"
             "sim = Simulation.load('default', overrides=['solver.duration=0.2'])\n"
             "sim.ground_truth()\n"
             "while not sim.done: sim.advance(100)\n"
             "print(' '.join(m for m in ('scipy.optimize', 'scipy.sparse', 'scipy.interpolate',"
-            " 'scipy.fft', 'scipy.signal', 'scipy.stats') if m in sys.modules) or 'none')\n")
+            " 'scipy.fft', 'scipy.signal', 'scipy.stats', 'scipy.linalg', 'numba.np.npyimpl')"
+            " if m in sys.modules) or 'none')\n")
     env = {"VBI_ROS_CACHE_DIR": str(tmp_path / "cache"), "PATH": "/usr/bin:/bin"}
     outs = []
     for _ in range(2):   # the first run fills the cache

@@ -10,6 +10,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from vbi_ros import _jit
+
 try:  # optional dependency (extra "fast")
     import numba as _nb
     AVAILABLE = True
@@ -47,7 +49,6 @@ if AVAILABLE:
             return context.get_dummy_value()
         return sig, codegen
 
-    @_nb.njit(cache=True, nogil=True)
     def gather(src, offsets, sizes, out):
         pos = 0
         for r in range(offsets.shape[0]):
@@ -55,6 +56,8 @@ if AVAILABLE:
             _copy(out, pos, src, offsets[r], n)
             pos += n
         return pos
+
+    gather = _jit.njit(gather, nogil=True)
 else:  # pragma: no cover
     gather = _gather
 

@@ -21,7 +21,7 @@ structure of the effective matrix instead of a dense LU of the whole system:
 
 Units and sign conventions are those of :mod:`vbi_ros.physics.solver` (SI, z up, contact
 force compression +). ``AVAILABLE`` is False when numba is missing; the solver then uses the
-numpy reference path. Imports only numpy (and numba when present).
+numpy reference path. Imports only numpy (and numba when present, through :mod:`vbi_ros._jit`).
 """
 from __future__ import annotations
 
@@ -29,31 +29,23 @@ from typing import Any, Callable, NamedTuple, TypeVar
 
 import numpy as np
 
-_F = TypeVar("_F", bound=Callable[..., Any])
-_nb: Any
+from vbi_ros import _jit
 
-try:  # optional dependency (extra "fast")
-    import numba as _nb
-    AVAILABLE = True
-except ImportError:  # pragma: no cover - exercised on machines without numba
-    _nb = None
-    AVAILABLE = False
+_F = TypeVar("_F", bound=Callable[..., Any])
+
+AVAILABLE = _jit.AVAILABLE
 
 
 def _njit(f: _F) -> _F:
     # strict IEEE (no fastmath): fixed summation order and no FMA contraction, so a run gives
     # the same bits on any x86-64 machine (reassociation would vectorise the dot products but
     # make the bits depend on the host's SIMD width; docs/performance.md)
-    if _nb is None:
-        return f
-    return _nb.njit(cache=True, nogil=True, fastmath=False)(f)
+    return _jit.njit(f, nogil=True, fastmath=False)
 
 
 def _inline(f: _F) -> _F:
     # a step of run_steps: inlined into it by numba (no call, one compiled unit)
-    if _nb is None:
-        return f
-    return _nb.njit(cache=True, nogil=True, fastmath=False, inline="always")(f)
+    return _jit.njit(f, nogil=True, fastmath=False, inline="always")
 
 
 @_njit
@@ -310,6 +302,16 @@ def _point_coefficients(veh: VehicleTable, wact: np.ndarray, vact: np.ndarray, c
             if h != 0.0 and wveh[jj] == wveh[j]:
                 C0[wpt[j], wpt[jj]] -= sw[j] * h * sw[jj]
                 C1[wpt[j], wpt[jj]] -= sw[j] * h * tw[jj]
+
+
+@_inline
+def _any_active(vact: np.ndarray) -> bool:
+    """True when some vehicle is active (``vact`` 1/0). A loop, not ``vact.max()``: numba's
+    array reductions live in a module whose import loads scipy.linalg (~0.4 s of a start)."""
+    for i in range(vact.shape[0]):
+        if vact[i] != 0.0:
+            return True
+    return False
 
 
 @_inline
@@ -746,7 +748,7 @@ def run_steps(k0: int, k1: int, i0: int, chunk: ChunkTable, wact: np.ndarray, va
     sw = np.empty(nw)
     tw = np.empty(nw)
     _point_coefficients(veh, wact, vact, cc, ck, pact, sw, tw, C0, C1, C2)
-    if nveh == 0 or vact.max() == 0.0:
+    if nveh == 0 or not _any_active(vact):
         _free_vibration(k0, k1, i0, nk, modal, st, rows)
         return -1
     dq = np.empty(n)

@@ -25,9 +25,9 @@ from dataclasses import dataclass
 from typing import NamedTuple
 
 import numpy as np
-from scipy.linalg.lapack import dgesv as _dgesv  # type: ignore[import-untyped]
 
 from . import _kernel
+from ._lapack import dgesv as _dgesv  # scipy's, without importing scipy.linalg
 from ._piecewise import BeamModes, Pieces
 from .modal_basis import ModalBasis
 from .roughness import RoadProfile

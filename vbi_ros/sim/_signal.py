@@ -14,12 +14,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from vbi_ros import _cache
-
-try:
-    import numba as _nb
-except ImportError:  # pragma: no cover - exercised on machines without numba
-    _nb = None
+from vbi_ros import _cache, _jit
 
 
 def _scipy_signal():
@@ -97,9 +92,9 @@ def _sosfilt_rows(sos, x, zi):
                 zi[i, s, 1] = sos[s, 2] * x_n - sos[s, 5] * x[i, n]
 
 
-if _nb is not None:
+if _jit.AVAILABLE:
     # strict IEEE (no fastmath: no reassociation or FMA contraction), as scipy's C loop
-    _sosfilt_rows = _nb.njit(cache=True, nogil=True, fastmath=False)(_sosfilt_rows)
+    _sosfilt_rows = _jit.njit(_sosfilt_rows, nogil=True, fastmath=False)
 
 
 def sosfilt(sos, x, axis: int = -1, zi=None):
@@ -108,7 +103,7 @@ def sosfilt(sos, x, axis: int = -1, zi=None):
     with the same shapes and memory layout as scipy's."""
     x = np.asarray(x)
     sos = np.asarray(sos)
-    if (_nb is None or zi is None or x.ndim != 2 or x.dtype != np.float64
+    if (not _jit.AVAILABLE or zi is None or x.ndim != 2 or x.dtype != np.float64
             or sos.dtype != np.float64 or np.asarray(zi).dtype != np.float64
             or sos.ndim != 2 or sos.shape[1] != 6):
         return _scipy_signal().sosfilt(sos, x, axis=axis, zi=zi)

@@ -1,0 +1,66 @@
+"""vbi_ros._jit: numba functions load from numba's own disk cache without numba's full
+target-context refresh, give the results of a fresh compile, and still compile new
+signatures (numba's compiler refreshes the context itself)."""
+from __future__ import annotations
+
+import subprocess
+import sys
+import textwrap
+
+import pytest
+
+from vbi_ros import _jit
+
+pytestmark = pytest.mark.skipif(not _jit.AVAILABLE, reason="numba not installed")
+
+MODULE = textwrap.dedent('''
+    import numpy as np
+    from vbi_ros import _jit
+
+    def total(x):
+        s = 0.0
+        out = np.empty(x.shape[0])
+        for i in range(x.shape[0]):
+            s += x[i] * 1.1
+            out[i] = s
+        return out
+
+    total = _jit.njit(total, nogil=True, fastmath=False)
+''')
+
+RUN = textwrap.dedent('''
+    import sys
+    import numpy as np
+    sys.path.insert(0, sys.argv[1])
+    import toy
+    x = np.linspace(0.0, 1.0, 7)
+    y = toy.total(x)
+    hits = sum(toy.total.stats.cache_hits.values())
+    refreshed = "numba.np.npyimpl" in sys.modules
+    toy.total(np.arange(3))     # a new signature: compiled (numba refreshes for it)
+    print(hits, refreshed, type(toy.total._cache).__name__, y.tobytes().hex())
+''')
+
+
+def test_cached_functions_load_without_the_registry_refresh(tmp_path):
+    (tmp_path / "toy.py").write_text(MODULE)
+    outs = []
+    for _ in range(2):   # the first compiles into tmp_path/__pycache__, the second loads
+        run = subprocess.run([sys.executable, "-c", RUN, str(tmp_path)], capture_output=True,
+                             text=True, timeout=300)
+        assert run.returncode == 0, run.stderr
+        outs.append(run.stdout.split())
+    (h1, r1, c1, y1), (h2, r2, c2, y2) = outs
+    assert c1 == c2 == "FastLoadCache"
+    assert (h1, r1) == ("0", "True")      # compiled: numba refreshed its registries
+    assert (h2, r2) == ("1", "False")     # loaded from the cache: no refresh
+    assert y1 == y2                       # the same machine code, the same bits
+
+
+def test_the_package_kernels_use_it():
+    from vbi_ros.bags import _gather
+    from vbi_ros.physics import _kernel
+    from vbi_ros.sim import _signal
+    for f in (_kernel.run_steps, _kernel.piecewise_shapes, _signal._sosfilt_rows,
+              _gather.gather):
+        assert isinstance(f._cache, _jit.FastLoadCache), f

@@ -1,0 +1,63 @@
+"""numba's ``njit(cache=True)`` for vbi_ros's compiled paths, with a quicker first cache load.
+
+Before loading any cached function numba refreshes its whole target context: it imports and
+registers every built-in implementation it could ever need to *compile* (numpy, typed
+containers, random, ...; 0.3-0.5 s of every start on the test machine, more than the rest of
+a cached load). A function loaded from the cache is machine code already lowered and linked
+against numba's runtime (NRT) only, so :class:`FastLoadCache` initialises just the NRT before
+the load and leaves the full refresh to numba's compiler, which does it itself whenever it
+compiles (a cache miss, a new signature). The cache files, their keys and staleness checks
+are numba's own; only the refresh before a load differs.
+
+If numba's internals are not what this expects (another numba version), :func:`njit` keeps
+numba's own cache: the load is then slower, never different. ``AVAILABLE`` is False without
+numba; :func:`njit` then returns the Python function unchanged (the reference paths).
+Imports numba only when it is installed.
+"""
+from __future__ import annotations
+
+from typing import Any, Callable, TypeVar
+
+_F = TypeVar("_F", bound=Callable[..., Any])
+_nb: Any
+
+try:  # a dependency of vbi_ros; the code runs (slowly) without it
+    import numba as _nb
+    AVAILABLE = True
+except ImportError:  # pragma: no cover - exercised on machines without numba
+    _nb = None
+    AVAILABLE = False
+
+FastLoadCache: Any = None
+if AVAILABLE:
+    try:
+        from numba.core.caching import FunctionCache as _FunctionCache
+        from numba.core.runtime import nrt as _nrt
+
+        class FastLoadCache(_FunctionCache):  # type: ignore[no-redef]
+            """numba's function cache; a load initialises the NRT instead of refreshing
+            the whole target context (numba.core.caching.Cache.load_overload otherwise)."""
+
+            def load_overload(self, sig, target_context):
+                _nrt.rtsys.initialize(target_context)
+                with self._guard_against_spurious_io_errors():
+                    return self._load_overload(sig, target_context)
+
+        if not (callable(getattr(_FunctionCache, "_load_overload", None))
+                and callable(getattr(_FunctionCache, "_guard_against_spurious_io_errors",
+                                     None))
+                and callable(getattr(_nrt.rtsys, "initialize", None))):
+            FastLoadCache = None   # pragma: no cover - another numba: its own cache
+    except ImportError:  # pragma: no cover - another numba layout: its own cache
+        FastLoadCache = None
+
+
+def njit(f: _F, **options) -> _F:
+    """``numba.njit(cache=True, **options)(f)`` with :class:`FastLoadCache`; ``f`` itself
+    without numba."""
+    if _nb is None:
+        return f
+    disp = _nb.njit(cache=True, **options)(f)
+    if FastLoadCache is not None and getattr(disp, "_cache", None) is not None:
+        disp._cache = FastLoadCache(disp.py_func)
+    return disp
