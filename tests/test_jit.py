@@ -1,6 +1,6 @@
 """vbi_ros._jit: numba functions load from numba's own disk cache without numba's full
 target-context refresh, give the results of a fresh compile, and still compile new
-signatures (numba's compiler refreshes the context itself)."""
+signatures (numba's compiler refreshes the context itself); a compile says so on stderr."""
 from __future__ import annotations
 
 import subprocess
@@ -37,20 +37,25 @@ RUN = textwrap.dedent('''
     y = toy.total(x)
     hits = sum(toy.total.stats.cache_hits.values())
     refreshed = "numba.np.npyimpl" in sys.modules
-    toy.total(np.arange(3))     # a new signature: compiled (numba refreshes for it)
+    z = toy.total(np.arange(3, dtype=sys.argv[2]))   # a new signature: compiled after loads
+    assert list(z) == [0.0, 1.1, 3.3000000000000003], z
     print(hits, refreshed, type(toy.total._cache).__name__, y.tobytes().hex())
 ''')
 
 
 def test_cached_functions_load_without_the_registry_refresh(tmp_path):
     (tmp_path / "toy.py").write_text(MODULE)
-    outs = []
-    for _ in range(2):   # the first compiles into tmp_path/__pycache__, the second loads
-        run = subprocess.run([sys.executable, "-c", RUN, str(tmp_path)], capture_output=True,
-                             text=True, timeout=300)
+    outs, errs = [], []
+    # the first compiles into tmp_path/__pycache__, the second loads, then compiles a new one
+    for dtype in ("int64", "int32"):
+        run = subprocess.run([sys.executable, "-c", RUN, str(tmp_path), dtype],
+                             capture_output=True, text=True, timeout=300)
         assert run.returncode == 0, run.stderr
         outs.append(run.stdout.split())
+        errs.append(run.stderr)
     (h1, r1, c1, y1), (h2, r2, c2, y2) = outs
+    # compiles are announced once per process (two in the first, one in the second)
+    assert errs[0].count(_jit.COMPILE_NOTICE) == errs[1].count(_jit.COMPILE_NOTICE) == 1
     assert c1 == c2 == "FastLoadCache"
     assert (h1, r1) == ("0", "True")      # compiled: numba refreshed its registries
     assert (h2, r2) == ("1", "False")     # loaded from the cache: no refresh

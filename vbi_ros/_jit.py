@@ -12,10 +12,13 @@ are numba's own; only the refresh before a load differs.
 If numba's internals are not what this expects (another numba version), :func:`njit` keeps
 numba's own cache: the load is then slower, never different. ``AVAILABLE`` is False without
 numba; :func:`njit` then returns the Python function unchanged (the reference paths).
-Imports numba only when it is installed.
+A cache miss (the first run after an install or an update) is announced on stderr once per
+process (:data:`COMPILE_NOTICE`): compiling the kernels takes tens of seconds. Imports numba
+only when it is installed.
 """
 from __future__ import annotations
 
+import sys
 from typing import Any, Callable, TypeVar
 
 _F = TypeVar("_F", bound=Callable[..., Any])
@@ -40,8 +43,12 @@ if AVAILABLE:
 
             def load_overload(self, sig, target_context):
                 _nrt.rtsys.initialize(target_context)
+                cres = None
                 with self._guard_against_spurious_io_errors():
-                    return self._load_overload(sig, target_context)
+                    cres = self._load_overload(sig, target_context)
+                if cres is None:   # a miss: numba compiles next
+                    _compiling()
+                return cres
 
         if not (callable(getattr(_FunctionCache, "_load_overload", None))
                 and callable(getattr(_FunctionCache, "_guard_against_spurious_io_errors",
@@ -50,6 +57,23 @@ if AVAILABLE:
             FastLoadCache = None   # pragma: no cover - another numba: its own cache
     except ImportError:  # pragma: no cover - another numba layout: its own cache
         FastLoadCache = None
+
+
+#: the one line said before the first compile in a process (a cache miss: the first run after
+#: an install or an update of vbi_ros or numba); None: silent
+COMPILE_NOTICE: str | None = (
+    "vbi_ros: compiling the solver kernels with numba (the first run after an install or "
+    "update; tens of seconds; kept in numba's cache for later runs; `python -m "
+    "vbi_ros._warmup` does this ahead of time) ...")
+#: cache misses (compiles) of :func:`njit` functions in this process
+misses = 0
+
+
+def _compiling() -> None:
+    global misses
+    misses += 1
+    if COMPILE_NOTICE and misses == 1:
+        print(COMPILE_NOTICE, file=sys.stderr, flush=True)
 
 
 def njit(f: _F, **options) -> _F:

@@ -18,17 +18,21 @@ from pathlib import Path
 
 def main() -> int:
     t0 = time.perf_counter()
-    from vbi_ros.bags.headless import write_bag
-    from vbi_ros.physics import _kernel
-    from vbi_ros.sim.simulation import Simulation
+    from vbi_ros import _jit
 
-    if not _kernel.AVAILABLE:
+    if not _jit.AVAILABLE:
         print("vbi_ros._warmup: numba is not installed; nothing to compile", file=sys.stderr)
         return 0
+    _jit.COMPILE_NOTICE = None   # this program says what it does itself
+    from vbi_ros.bags.headless import write_bag
+    from vbi_ros.sim.simulation import Simulation
+
     sim = Simulation.load("default", overrides=["solver.duration=0.3"])
     with tempfile.TemporaryDirectory() as tmp:
         write_bag(sim, Path(tmp) / "bag", progress=False)
-    print(f"vbi_ros._warmup: compiled kernels ready in {time.perf_counter() - t0:.1f} s",
+    what = (f"{_jit.misses} compiled functions cached" if _jit.misses
+            else "every compiled function was already cached")
+    print(f"vbi_ros._warmup: {what}; ready in {time.perf_counter() - t0:.1f} s",
           file=sys.stderr)
     return 0
 
