@@ -30,8 +30,9 @@ def main() -> int:
     sim = Simulation.load("default", overrides=["solver.duration=0.3"])
     with tempfile.TemporaryDirectory() as tmp:
         write_bag(sim, Path(tmp) / "bag", progress=False)
-    what = (f"{_jit.misses} compiled functions cached" if _jit.misses
-            else "every compiled function was already cached")
+    n = _jit.misses
+    what = (f"compiled {n} function{'s' if n != 1 else ''} into numba's cache" if n
+            else "every compiled function was already in numba's cache")
     print(f"vbi_ros._warmup: {what}; ready in {time.perf_counter() - t0:.1f} s",
           file=sys.stderr)
     return 0
