@@ -183,6 +183,15 @@ class SimNode(Node):
         self.add_on_set_parameters_callback(self._on_params)
         self.create_timer(1.0, self._publish_diagnostics)
         self._wall0, self._advanced = time.monotonic(), 0.0  # sim seconds since last report
+        self._start_logged = False
+
+    def log_start(self) -> None:
+        """Log the scenario's warnings and what runs, once. Called after the first messages
+        are out (or before waiting for subscribers): rclpy's first log call in a process
+        costs ~0.1 s (it maps every loaded module to its file to name the caller)."""
+        if self._start_logged:
+            return
+        self._start_logged = True
         for w in self.sim.warnings:
             self.get_logger().warn(w)
         self.get_logger().info(
@@ -246,6 +255,7 @@ class SimNode(Node):
             topic = self._topic_of.get(key, self.markers.topic if self.markers else key)
             if topic in self.published:
                 self.published[topic] += n
+        self.log_start()
         if self.sim.done:
             self._on_run_done()
 
@@ -394,6 +404,8 @@ def _run(node: SimNode, stopped) -> int:
     from rclpy.executors import SingleThreadedExecutor
     executor = SingleThreadedExecutor()
     executor.add_node(node)
+    if node.wait_for_subscribers > 0 or node.pacer.paused:
+        node.log_start()
     if node.wait_for_subscribers > 0:
         deadline = time.monotonic() + node.wait_timeout
         while not stopped() and not node.subscribers_ready():
