@@ -8,10 +8,18 @@ to themselves; each refusal is one line naming the source and the limit.
 """
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import yaml
 
 _Dumper = getattr(yaml, "CSafeDumper", yaml.SafeDumper)
 _Loader = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
+#: the safe loader class to subclass (libyaml's C parser when available; the type checker
+#: sees PyYAML's, whose interface libyaml's shares)
+if TYPE_CHECKING:
+    SafeLoader = yaml.SafeLoader
+else:
+    SafeLoader = _Loader
 
 #: default limits of :func:`load_bounded`
 MAX_BYTES = 4 * 1024 * 1024      # characters of the document

@@ -12,6 +12,8 @@ from typing import Any
 
 import numpy as np
 
+from vbi_ros import _jit
+
 _nb: Any   # numba, or None without it
 try:  # optional dependency (extra "fast")
     import numba as _nb
@@ -50,7 +52,6 @@ if AVAILABLE:
             return context.get_dummy_value()
         return sig, codegen
 
-    @_nb.njit(cache=True, nogil=True)
     def gather(src, offsets, sizes, out):
         pos = 0
         for r in range(offsets.shape[0]):
@@ -58,6 +59,8 @@ if AVAILABLE:
             _copy(out, pos, src, offsets[r], n)
             pos += n
         return pos
+
+    gather = _jit.njit(gather, nogil=True)
 else:  # pragma: no cover
     gather = _gather
 

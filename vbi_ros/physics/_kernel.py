@@ -21,7 +21,7 @@ structure of the effective matrix instead of a dense LU of the whole system:
 
 Units and sign conventions are those of :mod:`vbi_ros.physics.solver` (SI, z up, contact
 force compression +). ``AVAILABLE`` is False when numba is missing; the solver then uses the
-numpy reference path. Imports only numpy (and numba when present).
+numpy reference path. Imports only numpy (and numba when present, through :mod:`vbi_ros._jit`).
 """
 from __future__ import annotations
 
@@ -29,31 +29,23 @@ from typing import Any, Callable, NamedTuple, TypeVar
 
 import numpy as np
 
-_F = TypeVar("_F", bound=Callable[..., Any])
-_nb: Any
+from vbi_ros import _jit
 
-try:  # optional dependency (extra "fast")
-    import numba as _nb
-    AVAILABLE = True
-except ImportError:  # pragma: no cover - exercised on machines without numba
-    _nb = None
-    AVAILABLE = False
+_F = TypeVar("_F", bound=Callable[..., Any])
+
+AVAILABLE = _jit.AVAILABLE
 
 
 def _njit(f: _F) -> _F:
     # strict IEEE (no fastmath): fixed summation order and no FMA contraction, so a run gives
     # the same bits on any x86-64 machine (reassociation would vectorise the dot products but
     # make the bits depend on the host's SIMD width; docs/performance.md)
-    if _nb is None:
-        return f
-    return _nb.njit(cache=True, nogil=True, fastmath=False)(f)
+    return _jit.njit(f, nogil=True, fastmath=False)
 
 
 def _inline(f: _F) -> _F:
     # a step of run_steps: inlined into it by numba (no call, one compiled unit)
-    if _nb is None:
-        return f
-    return _nb.njit(cache=True, nogil=True, fastmath=False, inline="always")(f)
+    return _jit.njit(f, nogil=True, fastmath=False, inline="always")
 
 
 @_njit
@@ -185,11 +177,18 @@ def _lu_subst(A: np.ndarray, piv: np.ndarray, b: np.ndarray, m: int) -> None:
 
 
 @_njit
-def woodbury_cheaper(m: int, n: int) -> bool:
-    """True when the Woodbury solve (an m x m system, ~3 m^2 n + m^3 / 1.5 flops) is cheaper
-    than forming and solving the n x n matrix (~2 n^2 m + n^3 / 1.5) for m contact points on
-    the deck and n modes."""
-    return 3.0 * m * m * n + m * m * m / 1.5 <= 2.0 * n * n * m + n * n * n / 1.5
+def woodbury_cheaper(m: int, n: int, nder: int = 1) -> bool:
+    """True when the Woodbury solve (an m x m system) is expected to be faster than forming
+    and solving the n x n matrix, for m contact points on the deck, n modes and ``nder``
+    mode derivatives in use (1 values, 2 + slopes, 3 + curvatures).
+
+    Time model fitted to both paths forced in B3 (benchmarks/bench_b3_scaling.py, 7-DOF
+    trucks, 10-100 modes, 4-100 points; this AMD EPYC, ns): Woodbury ``2 nder m^2 n + 1.3 m^3``
+    (the products ``phi^(d) D^-1 phi^T``, K0 symmetric, and the m x m LU), the n x n path
+    ``1.2 n^2 m + 0.8 n^3`` (the rank-m update of the matrix and its LU). The flop count used
+    before (3 m^2 n + m^3 / 1.5 against 2 n^2 m + n^3 / 1.5) overrated Woodbury for values
+    only (nder = 1) and underrated the n x n LU."""
+    return 2.0 * nder * m * m * n + 1.3 * m * m * m <= 1.2 * n * n * m + 0.8 * n * n * n
 
 
 class Newmark(NamedTuple):
@@ -313,6 +312,16 @@ def _point_coefficients(veh: VehicleTable, wact: np.ndarray, vact: np.ndarray, c
             if h != 0.0 and wveh[jj] == wveh[j]:
                 C0[wpt[j], wpt[jj]] -= sw[j] * h * sw[jj]
                 C1[wpt[j], wpt[jj]] -= sw[j] * h * tw[jj]
+
+
+@_inline
+def _any_active(vact: np.ndarray) -> bool:
+    """True when some vehicle is active (``vact`` 1/0). A loop, not ``vact.max()``: numba's
+    array reductions live in a module whose import loads scipy.linalg (~0.4 s of a start)."""
+    for i in range(vact.shape[0]):
+        if vact[i] != 0.0:
+            return True
+    return False
 
 
 @_inline
@@ -737,9 +746,9 @@ def run_steps(k0: int, k1: int, i0: int, chunk: ChunkTable, wact: np.ndarray, va
     points: the Woodbury matrix and its LU factors) and on the predicted state, so the chain
     of dependent operations from the predictor to the new accelerations stays short.
     ``st`` (:class:`State`) is updated in place; rows i0.. of ``rows`` (:class:`Rows`) are
-    written. ``path`` picks the modal solve: 0 the cheaper in flops, 1 Woodbury, 2 the n x n
-    matrix (both exact; forcing one is for tests and benchmarks). Returns -1 on success,
-    else the chunk row that was singular.
+    written. ``path`` picks the modal solve: 0 the faster by :func:`woodbury_cheaper`, 1
+    Woodbury, 2 the n x n matrix (both exact; forcing one is for tests and benchmarks).
+    Returns -1 on success, else the chunk row that was singular.
     """
     P, R, onp, Fx = chunk
     cc, ck = nk.cc, nk.ck
@@ -758,7 +767,7 @@ def run_steps(k0: int, k1: int, i0: int, chunk: ChunkTable, wact: np.ndarray, va
     sw = np.empty(nw)
     tw = np.empty(nw)
     _point_coefficients(veh, wact, vact, cc, ck, pact, sw, tw, C0, C1, C2)
-    if nveh == 0 or vact.max() == 0.0:
+    if nveh == 0 or not _any_active(vact):
         _free_vibration(k0, k1, i0, nk, modal, st, rows, Fx)
         return -1
     dq = np.empty(n)
@@ -801,7 +810,7 @@ def run_steps(k0: int, k1: int, i0: int, chunk: ChunkTable, wact: np.ndarray, va
         # ---- geometry only: points on the deck, Woodbury matrix and its factors ----
         m = _deck_points(onp, k, pact, veh.pveh, idx, vlo, vhi)
         # Woodbury or the n x n matrix, whichever is cheaper (or as ``path`` forces)
-        wood = m > 0 and (path == 1 or path == 0 and woodbury_cheaper(m, n))
+        wood = m > 0 and (path == 1 or path == 0 and woodbury_cheaper(m, n, nder))
         if wood and not _woodbury_factor(P, k, idx, m, slope, curv, Dinv, C0, C1, C2, vlo, vhi,
                                          U, K0, K1, K2, M, piv):
             return k

@@ -27,11 +27,11 @@ from dataclasses import dataclass
 from typing import NamedTuple
 
 import numpy as np
-from scipy.linalg.lapack import dgesv as _dgesv
 
 from vbi_ros.errors import InputError
 
 from . import _kernel, crossing
+from ._lapack import dgesv as _dgesv  # scipy's, without importing scipy.linalg
 from ._piecewise import BeamModes, Pieces
 from .modal_basis import ModalBasis
 from .roughness import RoadProfile
@@ -304,11 +304,12 @@ class CoupledSolver:
         side of the modal equations (e.g. ``AmbientLoad.modal_forces``); queried once per
         chunk of steps, in time order
 
-    Cost follows the deck: only *live* runs (those whose ``[start, end]`` overlaps the chunk
-    of steps being prepared, 16..4096 steps) are in the solver's tables and state; a run
-    joins when its start comes within the next chunk and leaves at the first chunk after it
-    became inactive. Which runs are live changes no arithmetic on the others: a fixed list
-    gives the same bits as with every run in the tables.
+    Cost follows the deck: only *live* runs are in the solver's tables and state; a run
+    joins when its start comes within the next chunk of steps being prepared (16..4096
+    steps) and leaves, once inactive, at the next chunk where runs join (or where the retired
+    runs are at least 4 and as many as the others). Which runs are live changes no
+    arithmetic on the others: a fixed list gives the same bits as with every run in the
+    tables.
     """
 
     _kt: KernelTables   # the kernel's tables of the live chunk (_build_tables)
@@ -439,7 +440,11 @@ class CoupledSolver:
         new = []
         while self._pending and self._pending[0][0] - tol <= horizon:
             new.append(heapq.heappop(self._pending)[1])
-        if len(keep) == len(old) and not new:
+        # retired runs leave with the next change of layout, or once they are as many as
+        # the others (and >= 4): a retired run costs next to nothing, a new layout splits
+        # the history of the call
+        n_ret = len(old) - len(keep)
+        if not new and (n_ret == 0 or n_ret < max(4, len(keep))):
             return
         pos = {i: p for p, i in enumerate(old)}
         off, wsl = self._off, self._wslice
@@ -688,8 +693,8 @@ class CoupledSolver:
                                       self._wveh, self._wdx, self._wv, self._wk, self._wc,
                                       self._wm, self._wf0, self._c_b, self._k_b, self.dt,
                                       self.beta, self.gamma)
-        #: modal solve in the kernel: 0 the cheaper in flops, 1 Woodbury, 2 n x n (tests and
-        #: benchmarks force one to compare them)
+        #: modal solve in the kernel: 0 the faster by its time model, 1 Woodbury, 2 n x n
+        #: (tests and benchmarks force one to compare them)
         if not hasattr(self, "_solve_path"):
             self._solve_path = 0
         self._knder = kt.nder
@@ -867,43 +872,61 @@ class CoupledSolver:
     def _solve_acc(self, k: int, dq, vq, dy, vy, cc: float, ck: float, co: dict):
         """Accelerations at time row k from the predicted displacements/velocities (Newmark) or,
         with cc = ck = 0, from the current ones; returns (qdd, ydd, F) with F the contact forces
-        consistent with the returned accelerations."""
-        n, nw = self.n_modes, self.n_wheels
+        consistent with the returned accelerations. Only the active vehicles enter the
+        system (the others have zero accelerations and forces), so the result does not
+        depend on which inactive runs are in the tables."""
+        n, nw, N = self.n_modes, self.n_wheels, self.n_vdof
         P = self._P(k)
-        phi = P[:, :nw]
+        act = self._bact[k]
+        wa, da = act[self._wveh], act[self._dof_veh]
         Rq = -(self._c_b * vq + self._k_b * dq)
         if self._bF.shape[0]:
             Rq = Rq + self._bF[k]
+        if wa.all() and da.all():
+            return self._solve_active(P, self._Lg, self._wv, self._wv2, self._bR[:, k], co,
+                                      self._gv, self._Cv, self._Kv, self._Ayy(act, cc, ck),
+                                      Rq, dq, vq, dy, vy, cc, ck)
+        wi, di = np.flatnonzero(wa), np.flatnonzero(da)
+        Pr = P.reshape(n, 3, nw)[:, :, wi].reshape(n, 3 * len(wi))
+        cor = {key: (val.reshape(3, nw)[:, wi].ravel() if key == "coef3" else val[wi])
+               for key, val in co.items()}
+        aq, ayr, Fr = self._solve_active(
+            Pr, self._Lg[np.ix_(di, wi)], self._wv[wi], self._wv2[wi], self._bR[:, k][:, wi], cor,
+            self._gv[di], self._Cv[np.ix_(di, di)], self._Kv[np.ix_(di, di)],
+            self._Ayy(act, cc, ck)[np.ix_(di, di)], Rq, dq, vq, dy[di], vy[di], cc, ck)
+        ay, F = np.zeros(N), np.zeros(nw)
+        ay[di], F[wi] = ayr, Fr
+        return aq, (ay if N else self._empty), F
+
+    def _solve_active(self, P, Lg, v, v2, r, co, gv, Cv, Kv, Ayy, Rq, dq, vq, dy, vy, cc, ck):
+        """The dense solve of :meth:`_solve_acc` for the wheels and DOFs given (all active)."""
+        n, nw, N = self.n_modes, len(v), len(gv)
+        phi = P[:, :nw]
         if self._pure_force:
             f = co["f0"]
-            Rq -= phi @ f
+            Rq = Rq - phi @ f
             return Rq / (1.0 + cc * self._c_b + ck * self._k_b), self._empty, f
-        v, v2 = self._wv, self._wv2
-        r = self._bR[:, k]
         G = dq @ P                      # phi.dq | phi'.dq | phi''.dq
         Gv = vq @ P[:, :2 * nw]         # phi.vq | phi'.vq
-        Ld, Lv = dy @ self._Lg, vy @ self._Lg
+        Ld, Lv = dy @ Lg, vy @ Lg
         kw, cw, mw = co["kw"], co["cw"], co["mw"]
         u = G[:nw] + r[0]
         ud = Gv[:nw] + v * (G[nw:2 * nw] + r[1])
         uacc = 2 * v * Gv[nw:] + v2 * (G[2 * nw:] + r[2])
         S = kw * (u - Ld) + cw * (ud - Lv)
         Ft = co["f0"] + mw * uacc + S
-        Rq -= phi @ Ft
-        act = self._bact[k]
-        Ry = self._gv - self._Cv @ vy - self._Kv @ dy + self._Lg @ S
-        inact = ~act[self._dof_veh]
-        if inact.any():
-            Ry[inact] = 0.0
+        Rq = Rq - phi @ Ft
+        Ry = gv - Cv @ vy - Kv @ dy + Lg @ S
         sw = co["sw"]
-        A, rhs = self._A, self._rhs
+        A = self._A if N == self.n_vdof else np.empty((n + N, n + N), order="F")
+        rhs = self._rhs if N == self.n_vdof else np.empty(n + N)
         W = P * co["coef3"]             # phi diag(a) phi^T + phi diag(b) phi'^T + phi diag(e) phi''^T
         np.matmul(phi, (W[:, :nw] + W[:, nw:2 * nw] + W[:, 2 * nw:]).T, out=A[:n, :n])
         A[self._diag_q, self._diag_q] += 1.0 + cc * self._c_b + ck * self._k_b
-        if self.n_vdof:
-            A[:n, n:] = (phi * -sw) @ self._Lg.T
-            A[n:, :n] = (self._Lg * -sw) @ phi.T - (self._Lg * co["tw"]) @ P[:, nw:2 * nw].T
-            A[n:, n:] = self._Ayy(act, cc, ck)
+        if N:
+            A[:n, n:] = (phi * -sw) @ Lg.T
+            A[n:, :n] = (Lg * -sw) @ phi.T - (Lg * co["tw"]) @ P[:, nw:2 * nw].T
+            A[n:, n:] = Ayy
         rhs[:n] = Rq
         rhs[n:] = Ry
         _, _, a, info = _dgesv(A, rhs, overwrite_a=1, overwrite_b=0)
@@ -914,8 +937,8 @@ class CoupledSolver:
         # contact forces at the new state: F is linear in the accelerations
         Ga = aq @ P
         Fa = (mw * (Ga[:nw] + cc * 2 * v * Ga[nw:2 * nw] + ck * v2 * Ga[2 * nw:])
-              + kw * ck * (Ga[:nw] - ay @ self._Lg)
-              + cw * (cc * (Ga[:nw] - ay @ self._Lg) + ck * v * Ga[nw:2 * nw]))
+              + kw * ck * (Ga[:nw] - ay @ Lg)
+              + cw * (cc * (Ga[:nw] - ay @ Lg) + ck * v * Ga[nw:2 * nw]))
         return aq, ay, Ft + Fa
 
     def _initial_acceleration(self):
@@ -965,9 +988,11 @@ class CoupledSolver:
         return hist
 
     def _run(self, n_steps: int, keep: bool) -> History | None:
-        """``n_steps`` steps in segments that stay within one chunk (one live set, one table
-        layout); the history of the whole call when ``keep``."""
-        segs: list[tuple] = []
+        """``n_steps`` steps in pieces that stay within one chunk (one live set, one table
+        layout); the history of the whole call when ``keep`` (one set of arrays per live
+        layout, filled piece by piece)."""
+        segs: list = []     # [first step, live ids, DOF offsets, wheel offsets, arrays, rows used]
+        bridge = self._history_arrays(n_steps)[:4] if keep else None   # T, Q, QD, QDD
         i = 0
         while i < n_steps or (keep and not segs):
             if self._ev:
@@ -975,7 +1000,15 @@ class CoupledSolver:
             s = self._step_index + 1
             k = self._row(s)            # a new chunk (and live set) when s is past this one
             m = min(n_steps - i, self._chunk - k)
-            arr = self._history_arrays(m)
+            if not segs or not np.array_equal(segs[-1][1], self._live):
+                veh = self._history_arrays(n_steps - i if keep else m, vehicles_only=True)
+                segs.append([s, self._live.copy(), self._off.copy(), self._wslice.copy(), veh, 0])
+            seg = segs[-1]
+            u = seg[5]
+            bq = tuple(x[i:i + m] for x in bridge) if bridge is not None else \
+                self._history_arrays(m)[:4]   # bridge: the kept arrays (keep)
+            arr = bq + tuple(x[u:u + m] for x in seg[4])
+            seg[5] = u + m
             if self._use_kernel:
                 self._advance_kernel(m, *arr)
             else:
@@ -992,15 +1025,18 @@ class CoupledSolver:
                     XW[r] = self._bX[kk]
                     XV[r] = self._bxv[kk]
                     ACT[r] = self._active
-            if keep:
-                segs.append((s, self._live.copy(), self._off.copy(), self._wslice.copy(), arr))
+            if not keep:
+                segs.clear()
             i += m
-        return self._assemble(segs) if keep else None
+        if not keep or bridge is None:
+            return None
+        return self._assemble(bridge, [(g[0], g[1], g[2], g[3], tuple(x[:g[5]] for x in g[4]))
+                                       for g in segs])
 
-    def _assemble(self, segs: list) -> History:
-        """One :class:`History` from the segments of a call (each with its live layout)."""
-        T, Q, QD, QDD = (np.concatenate([g[4][a] for g in segs]) if len(segs) > 1 else segs[0][4][a]
-                         for a in range(4))
+    def _assemble(self, bridge: tuple, segs: list) -> History:
+        """One :class:`History` from the bridge rows of a call and its segments (one per
+        live layout: first step, live ids, offsets, vehicle arrays)."""
+        T, Q, QD, QDD = bridge
         if self.stream:
             ids = sorted(set().union(*(set(int(i) for i in g[1]) for g in segs)))
         else:
@@ -1013,7 +1049,9 @@ class CoupledSolver:
                 if p < len(live) and live[p] == rid:
                     parts.append(self._segment_rows(arr, off, wsl, p))
                 else:
-                    parts.append(self._offline_rows(rid, s0, arr[0]))
+                    m = len(arr[0])
+                    t = (s0 + np.arange(m)) * self.dt
+                    parts.append(self._offline_rows(rid, s0, t))
             if len(parts) == 1:
                 y, yd, ydd, x, xw, F, act = parts[0]
             else:
@@ -1027,7 +1065,7 @@ class CoupledSolver:
     @staticmethod
     def _segment_rows(arr, off, wsl, p):
         """Rows of live run ``p`` of a segment's layout: y, yd, ydd, x, contact_x, F, active."""
-        T, Q, QD, QDD, Y, YD, YDD, F, XW, XV, ACT = arr
+        Y, YD, YDD, F, XW, XV, ACT = arr
         sd, sw = slice(off[p], off[p + 1]), slice(wsl[p], wsl[p + 1])
         return Y[:, sd], YD[:, sd], YDD[:, sd], XV[:, p], XW[:, sw], F[:, sw], ACT[:, p]
 
@@ -1046,10 +1084,15 @@ class CoupledSolver:
         xw = x[:, None] + float(r.direction) * np.array([w.dx for w in r.model.wheels])[None, :]
         return y, yd, ydd, x, xw, np.zeros((m, nw)), np.zeros(m, bool)
 
-    def _history_arrays(self, n_steps: int) -> tuple[np.ndarray, ...]:
+    def _history_arrays(self, n_steps: int, vehicles_only: bool = False) -> tuple[np.ndarray, ...]:
         """Empty history arrays for ``n_steps`` steps: T (n,), Q, QD, QDD (n, n_modes), Y, YD,
-        YDD (n, n_vdof), F, XW (n, n_wheels), XV, ACT (n, live runs)."""
+        YDD (n, n_vdof), F, XW (n, n_wheels), XV, ACT (n, live runs); only the last seven
+        with ``vehicles_only``."""
         nm, N, nw, nv = self.n_modes, self.n_vdof, self.n_wheels, len(self._live)
+        if vehicles_only:
+            Y, YD, YDD = (np.empty((n_steps, N)) for _ in range(3))
+            return (Y, YD, YDD, np.empty((n_steps, nw)), np.empty((n_steps, nw)),
+                    np.empty((n_steps, nv)), np.empty((n_steps, nv), bool))
         T = np.empty(n_steps)
         Q, QD, QDD = (np.empty((n_steps, nm)) for _ in range(3))
         Y, YD, YDD = (np.empty((n_steps, N)) for _ in range(3))
