@@ -8,12 +8,18 @@ to themselves; each refusal is one line naming the source and the limit.
 """
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import yaml
 
 _Dumper = getattr(yaml, "CSafeDumper", yaml.SafeDumper)
 _Loader = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
-#: the safe loader class to subclass (libyaml's C parser when available)
-SafeLoader = _Loader
+#: the safe loader class to subclass (libyaml's C parser when available); typed as the
+#: pure-Python class, whose interface libyaml's mirrors
+if TYPE_CHECKING:
+    SafeLoader = yaml.SafeLoader
+else:
+    SafeLoader = _Loader
 
 #: default limits of :func:`load_bounded`
 MAX_BYTES = 4 * 1024 * 1024      # characters of the document
@@ -63,7 +69,7 @@ def check_events(text: str, loader=yaml.SafeLoader, *, max_nodes: int = MAX_NODE
             line = ev.start_mark.line + 1 if ev.start_mark else "?"
             if ev.anchor in open_anchors:
                 return f"alias *{ev.anchor} refers to the node that contains it (line {line})"
-            stack[-1][0] += sizes.get(ev.anchor, 1)
+            stack[-1][0] += sizes.get(ev.anchor or "", 1)   # an alias always names one
         else:
             continue
         if any(frame[0] > max_nodes for frame in stack):

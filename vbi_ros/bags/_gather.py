@@ -8,10 +8,13 @@ slices-and-join path (the reference; the two give the same bytes, tests/bags/tes
 """
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 
 from vbi_ros import _jit
 
+_nb: Any   # numba, or None without it
 try:  # optional dependency (extra "fast")
     import numba as _nb
     AVAILABLE = True

@@ -163,6 +163,8 @@ class _FastIndex(MessageIndex):
     """MessageIndex whose entries are serialized with numpy (same bytes); bulk entries are
     kept as (n, 2) uint64 arrays (:meth:`add_array`), per-message ones as mcap's tuples."""
 
+    _parts: list[np.ndarray]   # made on first use (mcap's dataclass __init__ builds the index)
+
     def _flush_tuples(self) -> None:
         parts = self.__dict__.setdefault("_parts", [])
         if self.records:
@@ -244,13 +246,14 @@ class BulkFile(PublicFile):
         return self._chunk.num_messages
 
     def chunk_count(self) -> int:
-        return self._Writer__statistics.chunk_count
+        return getattr(self, "_Writer__statistics").chunk_count   # mcap's private state
 
-    def _index_for(self, channel_id: int) -> MessageIndex:
+    def _index_for(self, channel_id: int) -> _FastIndex:
         idx = self._chunk.message_indices.get(channel_id)
         if idx is None:
             idx = _FastIndex(channel_id=channel_id, records=[])
             self._chunk.message_indices[channel_id] = idx
+        assert isinstance(idx, _FastIndex)   # every index of the chunk is made here
         return idx
 
     # mcap's own accounting is used as is: no tracking around the public calls
@@ -270,7 +273,7 @@ class BulkFile(PublicFile):
         Writer.flush(self)
 
     def add_records(self, records, by_channel: list, n: int, lo: int, hi: int) -> None:
-        cb, st = self._chunk, self._Writer__statistics
+        cb, st = self._chunk, getattr(self, "_Writer__statistics")   # mcap's private state
         if n == 0:
             return
         base = cb.count
@@ -293,8 +296,8 @@ class BulkFile(PublicFile):
             st.message_start_time = min(st.message_start_time, lo)
         st.message_end_time = max(st.message_end_time, hi)
         st.message_count += n
-        if cb.count > self._Writer__chunk_size:
-            self._Writer__finalize_chunk()
+        if cb.count > getattr(self, "_Writer__chunk_size"):
+            getattr(self, "_Writer__finalize_chunk")()
 
 
 __all__ = ["BulkFile", "PublicFile", "file_class", "installed_version", "CHECKED_VERSIONS",

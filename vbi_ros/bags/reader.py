@@ -16,6 +16,7 @@ import mmap
 from dataclasses import dataclass, field
 from io import BytesIO
 from pathlib import Path
+from typing import TypeGuard
 
 import numpy as np
 import yaml
@@ -29,6 +30,9 @@ from vbi_ros.bags.cdr import LAYOUTS, FixedEncoder, decode_string, read_strings
 from vbi_ros.bags.contract import load_contract
 from vbi_ros.bags.files import METADATA_MAX_BYTES, open_bag_file, read_bag_text
 from vbi_ros.errors import BagError
+
+__all__ = ["MAGIC", "McapScan", "scan_mcap", "read_metadata_yaml", "check_metadata",
+           "check_counts", "RawBag", "read_bag", "Series", "BagData", "load"]
 
 MAGIC = b"\x89MCAP0\r\n"
 
@@ -169,7 +173,7 @@ def read_metadata_yaml(bag_dir) -> dict:
     return info
 
 
-def _int(v) -> bool:
+def _int(v) -> TypeGuard[int]:
     return isinstance(v, int) and not isinstance(v, bool)
 
 

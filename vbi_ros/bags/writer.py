@@ -33,6 +33,7 @@ import errno
 import fcntl
 import json
 import os
+from collections.abc import Sequence
 from pathlib import Path
 
 import numpy as np
@@ -44,6 +45,10 @@ from vbi_ros.bags.cdr import decode_string
 from vbi_ros.bags.contract import load_contract, make_qos
 from vbi_ros.bags.schemas import message_definition, type_hash
 from vbi_ros.errors import BagError, ConfigError
+
+__all__ = ["ROS_DISTRO", "PRESETS", "GROUND_TRUTH_TOPIC", "LOCK_NAME", "metadata_yaml",
+           "BagWriter", "check_options", "normalize_path", "make_bag_dir", "write_metadata_yaml"]
+
 
 ROS_DISTRO = "jazzy"
 #: compression presets as rosbag2's MCAP plugin names them -> (mcap compression, chunk bytes).
@@ -250,8 +255,8 @@ class BagWriter:
         self._mcap: _mcap_bulk.PublicFile | None = None
         self._sink: _DirectFile | None = None
         self._file: dict | None = None
-        self._start = None
-        self._end = None
+        self._start: int | None = None    # log time span of the whole bag (ns)
+        self._end: int | None = None
         self.failed: BagError | None = None
         self.fail_reason: str | None = None
         self.closed = False
@@ -290,6 +295,7 @@ class BagWriter:
 
     def _register(self, t: _Topic) -> None:
         m = self._mcap
+        assert m is not None   # topics are registered in the open file
         sid = self._schemas.get(t.type)
         if sid is None:
             sid = m.register_schema(t.type, "ros2msg", t.msgdef.encode("utf-8"))
@@ -304,8 +310,9 @@ class BagWriter:
         if not isinstance(key, str) or not isinstance(value, str):
             raise ConfigError(f"custom data {key!r}: keys and values must be strings")
         self.custom_data[key] = value
-        if getattr(self, "_mcap", None) is not None:
-            self._mcap.add_metadata("vbi_ros", dict(self.custom_data))
+        mcap = getattr(self, "_mcap", None)   # None while __init__ sets the first items
+        if mcap is not None:
+            mcap.add_metadata("vbi_ros", dict(self.custom_data))
             self._update_reserve()
 
     def set_ground_truth(self, ground_truth: dict | str) -> None:
@@ -322,8 +329,9 @@ class BagWriter:
                 self.custom_data["vbi_ros.scenario"] = json.dumps(gt["scenario"])
             if isinstance(gt.get("sim_epoch"), (int, float)):
                 self.custom_data["vbi_ros.sim_epoch"] = repr(float(gt["sim_epoch"]))
-        if self._mcap is not None:
-            self._mcap.add_metadata("vbi_ros", dict(self.custom_data))
+        mcap = self._mcap
+        if mcap is not None:
+            mcap.add_metadata("vbi_ros", dict(self.custom_data))
             self._update_reserve()
 
     # -- writing ---------------------------------------------------------------------------
@@ -335,8 +343,10 @@ class BagWriter:
         if self._needs_split(log_time, _REC_HEAD + 16 + len(data)):
             self._split()
         t.seq += 1
+        mcap = self._mcap
+        assert mcap is not None   # open: _check_open, and a split opens the next file
         try:
-            self._mcap.add_message(t.channel, log_time, data,
+            mcap.add_message(t.channel, log_time, data,
                                    log_time if publish_time is None else int(publish_time), t.seq)
         except BagError as exc:
             self._fail(exc)
@@ -427,6 +437,7 @@ class BagWriter:
                 self._split()
             end = self._piece_end(log_sorted, ends_all, starts_all, k)
             lo_b = int(starts_all[k])
+            data: np.ndarray | bytes   # the piece's records, end to end
             if gather:
                 data = _gather.gather_bytes(src, src_off[k:end], sizes[k:end])
             else:
@@ -444,8 +455,10 @@ class BagWriter:
             for j in present[np.argsort(firsts, kind="stable")]:  # first appearance
                 sel = perm[begin[j]:begin[j] + counts[j]]
                 by_channel.append((topics[j].channel, lsel[sel], rel[sel]))
+            mcap = self._mcap
+            assert mcap is not None   # checked open above; a split opens the next file
             try:
-                self._mcap.add_records(data, by_channel, end - k, int(lsel[0]), int(lsel[-1]))
+                mcap.add_records(data, by_channel, end - k, int(lsel[0]), int(lsel[-1]))
             except BagError as exc:
                 self._fail(exc)
             for j, c, lo_i, hi_i in zip(present.tolist(), counts[present].tolist(),
@@ -456,7 +469,9 @@ class BagWriter:
     def _piece_end(self, log_sorted, ends_all, starts_all, k) -> int:
         """End (exclusive) of the run from message k that fits the open chunk and file."""
         base = int(starts_all[k])
-        pending = self._mcap.pending_bytes()
+        mcap, f = self._mcap, self._file
+        assert mcap is not None and f is not None   # a file is open while writing
+        pending = mcap.pending_bytes()
         # the chunk is finalized after the first message that takes it past chunk_size
         room = self.chunk_size - pending
         end = int(np.searchsorted(ends_all, base + room, side="right")) + 1
@@ -469,7 +484,7 @@ class BagWriter:
             lim = k + int(np.searchsorted(grow, self.max_bag_size - used, side="left"))
             end = min(end, max(lim, k + 1))
         if self.max_bag_duration_ns:
-            start = self._file["start"] if self._file["start"] is not None else int(log_sorted[k])
+            start = f["start"] if f["start"] is not None else int(log_sorted[k])
             lim = int(np.searchsorted(log_sorted, start + self.max_bag_duration_ns, side="right"))
             end = min(end, max(lim, k + 1))
         return min(max(end, k + 1), len(log_sorted))
@@ -477,8 +492,10 @@ class BagWriter:
     def flush(self) -> None:
         """Finish the open chunk and hand it to the OS (it then survives a SIGKILL)."""
         self._check_open()
+        mcap = self._mcap
+        assert mcap is not None   # open: _check_open
         try:
-            self._mcap.flush()
+            mcap.flush()
         except BagError as exc:
             self._fail(exc)
 
@@ -509,12 +526,14 @@ class BagWriter:
         self._start = min((f["start"] for f in done), default=None)
         self._end = max((f["start"] + f["duration"] for f in done), default=None)
         self.fail_reason = str(exc)
+        broken = self._file["path"] if self._file is not None else "the open file"
         self.failed = BagError(
-            f"{exc}; the files before {self._file['path']} are complete, metadata.yaml lists "
+            f"{exc}; the files before {broken} are complete, metadata.yaml lists "
             f"only them (run `vbi-ros bag recover {self.path}` after freeing space to salvage "
-            f"{self._file['path']})")
+            f"{broken})")
         try:
-            self._sink.close()
+            if self._sink is not None:
+                self._sink.close()
         finally:
             self._mcap = None
             self._file = None
@@ -529,6 +548,7 @@ class BagWriter:
         t.count += n
         t.file_count += n
         f = self._file
+        assert f is not None   # messages go to the open file
         f["count"] += n
         f["start"] = lo if f["start"] is None else min(f["start"], lo)
         f["end"] = hi if f["end"] is None else max(f["end"], hi)
@@ -537,9 +557,11 @@ class BagWriter:
 
     def _projected_size(self) -> int:
         """File size if closed now: written + open chunk + its message index + summary."""
-        chunks = self._mcap.chunk_count() + 1  # each chunk: a ChunkIndex in the summary
-        return (self._sink.tell() + self._mcap.pending_bytes()
-                + 16 * self._mcap.pending_messages() + self._reserve
+        mcap, sink = self._mcap, self._sink
+        assert mcap is not None and sink is not None   # only asked while a file is open
+        chunks = mcap.chunk_count() + 1  # each chunk: a ChunkIndex in the summary
+        return (sink.tell() + mcap.pending_bytes()
+                + 16 * mcap.pending_messages() + self._reserve
                 + chunks * (90 + 26 * len(self._conns)))
 
     def _update_reserve(self) -> None:
@@ -563,6 +585,7 @@ class BagWriter:
 
     def _needs_split(self, log_time: int, extra: int) -> bool:
         f = self._file
+        assert f is not None   # asked before writing to the open file
         if f["count"] == 0:
             return False
         if self.max_bag_size and self._projected_size() + extra >= self.max_bag_size:
@@ -572,15 +595,15 @@ class BagWriter:
 
     def _open_file(self) -> None:
         name = f"{self.path.name}_{len(self._files)}.mcap"
-        self._sink = _DirectFile(self.path / name)
-        self._created_files.append(self._sink.path)
-        self._mcap = _mcap_bulk.file_class()(self._sink, chunk_size=self.chunk_size,
-                                               compression=self._ctype)
+        self._sink = sink = _DirectFile(self.path / name)
+        self._created_files.append(sink.path)
+        self._mcap = mcap = _mcap_bulk.file_class()(sink, chunk_size=self.chunk_size,
+                                                      compression=self._ctype)
         self._file = {"path": name, "start": None, "end": None, "count": 0}
         self._schemas: dict[str, int] = {}
         try:
-            self._mcap.start(profile="ros2", library=f"vbi_ros {__version__} (mcap-python)")
-            self._mcap.add_metadata("vbi_ros", dict(self.custom_data))
+            mcap.start(profile="ros2", library=f"vbi_ros {__version__} (mcap-python)")
+            mcap.add_metadata("vbi_ros", dict(self.custom_data))
             for t in self._conns:
                 t.file_count = 0
                 self._register(t)
@@ -589,19 +612,20 @@ class BagWriter:
             self._fail(exc)
 
     def _close_file(self) -> None:
-        f = self._file
+        f, mcap, sink = self._file, self._mcap, self._sink
+        assert f is not None and mcap is not None and sink is not None   # the open file
         info = {"path": f["path"], "start": f["start"] or 0,
                 "duration": (f["end"] - f["start"]) if f["count"] else 0, "count": f["count"]}
         try:
-            self._mcap.add_metadata("vbi_ros", dict(self.custom_data))
+            mcap.add_metadata("vbi_ros", dict(self.custom_data))
             meta = self._metadata(extra=[info])
             text = metadata_yaml(meta)
             self._last_meta = (meta, text)   # metadata.yaml nests the same document
-            self._mcap.add_metadata("rosbag2", {"serialized_metadata": text})
-            self._mcap.finish()
+            mcap.add_metadata("rosbag2", {"serialized_metadata": text})
+            mcap.finish()
         except BagError as exc:
             self._fail(exc)
-        self._sink.close()
+        sink.close()
         self._files.append(info)
         self._mcap = None
         self._file = None
@@ -610,12 +634,13 @@ class BagWriter:
         self._close_file()
         self._open_file()
 
-    def _metadata(self, extra: list[dict] = ()) -> dict:
+    def _metadata(self, extra: Sequence[dict] = ()) -> dict:
         files = list(self._files) + list(extra)
         return {
             "version": 9,
             "storage_identifier": "mcap",
-            "duration": {"nanoseconds": (self._end - self._start) if self._start is not None else 0},
+            "duration": {"nanoseconds": (self._end - self._start)
+                         if self._start is not None and self._end is not None else 0},
             "starting_time": {"nanoseconds_since_epoch": self._start or 0},
             "message_count": sum(t.count for t in self._conns),
             "topics_with_message_count": [
@@ -670,8 +695,9 @@ class BagWriter:
         """Stop without finishing: close the open file, write no metadata.yaml (so the
         directory does not pass for a complete bag; ``vbi-ros bag recover`` can still
         salvage it)."""
-        if getattr(self, "_sink", None) is not None:
-            self._sink.close()
+        sink = getattr(self, "_sink", None)   # None if __init__ failed before opening
+        if sink is not None:
+            sink.close()
         self.closed = True
         self._release_lock()
 

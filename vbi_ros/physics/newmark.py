@@ -11,6 +11,10 @@ import math
 
 import numpy as np
 
+from vbi_ros.errors import InputError
+
+__all__ = ["amplification_matrix", "period_error", "unconditionally_stable", "critical_omega_dt"]
+
 
 def amplification_matrix(omega_dt: float, beta: float = 0.25, gamma: float = 0.5) -> np.ndarray:
     """The 2x2 matrix taking the state (u, dt*v) over one undamped Newmark step."""
@@ -27,7 +31,7 @@ def period_error(omega_dt: float, beta: float = 0.25, gamma: float = 0.5) -> flo
     (from the amplification matrix; > 0 elongation, < 0 shortening); inf if the step is
     unstable or non-oscillatory."""
     if not (math.isfinite(omega_dt) and omega_dt >= 0):
-        raise ValueError(f"omega*dt must be finite and >= 0, got {omega_dt}")
+        raise InputError(f"omega*dt must be finite and >= 0, got {omega_dt}")
     if omega_dt == 0:
         return 0.0
     lam = np.linalg.eigvals(amplification_matrix(omega_dt, beta, gamma))

@@ -6,8 +6,12 @@ the seed's Tables 2 and 4 (rad/s) for comparison (docs/presets.md has the number
 """
 from __future__ import annotations
 
+from vbi_ros.errors import InputError
 from vbi_ros.physics.beam import Beam, HaunchPiece, UniformPiece
 from vbi_ros.physics.crack import Crack
+
+__all__ = ["EX1", "EX2", "EX3", "ONE", "THREE", "PRESETS", "ASSUMPTIONS", "SEED_FREQUENCIES",
+           "get_beam", "intact_name"]
 
 # ---- Example 1: simply supported steel beam (seed section 3.1) ----------------------------
 EX1 = dict(length=50.0, E=2.1e11, rho=7860.0, width=0.5, height=1.0, crack_depth=0.5)
@@ -89,7 +93,7 @@ _EX3_A = (("layout not given by the seed (its Fig. 11 is missing): spans 35 + 50
           ("crack depth 0.5 m; one crack at x = 60 m (mid-bridge, h = 2.0 m); three at "
            "x = 30, 60, 90 m (h = 4.08, 2.0, 4.08 m there)",) + _POSITIONS)
 
-ASSUMPTIONS = {}
+ASSUMPTIONS: dict[str, tuple[str, ...]] = {}
 for _name in PRESETS:
     _geo, _crk = _EX1_A if "ex1" in _name else _EX2_A if "ex2" in _name else _EX3_A
     if "intact" in _name:
@@ -116,7 +120,7 @@ def get_beam(name: str) -> Beam:
     try:
         builder = PRESETS[name]
     except (KeyError, TypeError):
-        raise ValueError(f"unknown preset {name!r}; known: {', '.join(PRESETS)}") from None
+        raise InputError(f"unknown preset {name!r}; known: {', '.join(PRESETS)}") from None
     beam = builder()
     beam.name = name
     return beam
@@ -125,5 +129,5 @@ def get_beam(name: str) -> Beam:
 def intact_name(name: str) -> str:
     """The intact counterpart of a preset name (``paper-ex2-3cracks`` -> ``paper-ex2-intact``)."""
     if name not in PRESETS:
-        raise ValueError(f"unknown preset {name!r}; known: {', '.join(PRESETS)}")
+        raise InputError(f"unknown preset {name!r}; known: {', '.join(PRESETS)}")
     return name.split("-")[0] + "-" + name.split("-")[1] + "-intact"

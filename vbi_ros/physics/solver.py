@@ -28,6 +28,8 @@ from typing import NamedTuple
 
 import numpy as np
 
+from vbi_ros.errors import InputError
+
 from . import _kernel, crossing
 from ._lapack import dgesv as _dgesv  # scipy's, without importing scipy.linalg
 from ._piecewise import BeamModes, Pieces
@@ -59,19 +61,19 @@ class VehicleRun:
 
     def __post_init__(self):
         if not isinstance(self.model, VehicleModel):
-            raise ValueError(f"VehicleRun.model must be a VehicleModel, got {type(self.model).__name__}")
+            raise InputError(f"VehicleRun.model must be a VehicleModel, got {type(self.model).__name__}")
         if not (np.isfinite(self.speed) and self.speed > 0):
-            raise ValueError(f"VehicleRun.speed must be finite and > 0 (m/s), got {self.speed}")
+            raise InputError(f"VehicleRun.speed must be finite and > 0 (m/s), got {self.speed}")
         if not (np.isfinite(self.entry_time) and self.entry_time >= 0):
-            raise ValueError(f"VehicleRun.entry_time must be finite and >= 0 (s), got {self.entry_time}")
+            raise InputError(f"VehicleRun.entry_time must be finite and >= 0 (s), got {self.entry_time}")
         if self.direction not in (1, -1):
-            raise ValueError(f"VehicleRun.direction must be +1 or -1, got {self.direction}")
+            raise InputError(f"VehicleRun.direction must be +1 or -1, got {self.direction}")
         if not (np.isfinite(self.approach) and self.approach >= 0):
-            raise ValueError(f"VehicleRun.approach must be finite and >= 0 (m), got {self.approach}")
+            raise InputError(f"VehicleRun.approach must be finite and >= 0 (m), got {self.approach}")
         if self.runout is None:
             self.runout = self.approach
         if not (np.isfinite(self.runout) and self.runout >= 0):
-            raise ValueError(f"VehicleRun.runout must be finite and >= 0 (m), got {self.runout}")
+            raise InputError(f"VehicleRun.runout must be finite and >= 0 (m), got {self.runout}")
 
     # --- kinematics (bridge length needed to place the entry/exit ends) ---
     def x_ref(self, t, length: float):
@@ -167,7 +169,7 @@ def _same_basis(a: ModalBasis, b: ModalBasis) -> bool:
 
 def _coord(of: str) -> str:
     if of not in ("q", "qd", "qdd"):
-        raise ValueError(f"of must be 'q', 'qd' or 'qdd', got {of!r}")
+        raise InputError(f"of must be 'q', 'qd' or 'qdd', got {of!r}")
     return of
 
 
@@ -232,7 +234,7 @@ def kernel_tables(runs: Sequence[VehicleRun], modes: ModalBasis, Lg: np.ndarray,
             try:
                 Ainv = np.linalg.inv(Av)
             except np.linalg.LinAlgError:
-                raise ValueError(f"vehicle {iv}: effective matrix is singular (check the "
+                raise InputError(f"vehicle {iv}: effective matrix is singular (check the "
                                  "vehicle parameters)") from None
             AiC, AiK = Ainv @ m.C, Ainv @ m.K
             ag = Ainv @ m.gravity
@@ -310,30 +312,32 @@ class CoupledSolver:
     tables.
     """
 
+    _kt: KernelTables   # the kernel's tables of the live chunk (_build_tables)
+
     def __init__(self, modes: ModalBasis, vehicles: Sequence[VehicleRun] = (), road=None,
-                 damping: float | np.ndarray = 0.0, dt: float = 1e-3, beta: float = 0.25,
+                 damping: float | Sequence[float] | np.ndarray = 0.0, dt: float = 1e-3, beta: float = 0.25,
                  gamma: float = 0.5, q0=None, qd0=None, backend: str = "auto", kinks=(), *,
                  stream: bool = False, modal_force=None):
         if not isinstance(modes, ModalBasis):
-            raise ValueError(f"modes must be a ModalBasis, got {type(modes).__name__}")
+            raise InputError(f"modes must be a ModalBasis, got {type(modes).__name__}")
         if backend not in BACKENDS:
-            raise ValueError(f"backend must be one of {BACKENDS}, got {backend!r}")
+            raise InputError(f"backend must be one of {BACKENDS}, got {backend!r}")
         if backend == "numba" and not _kernel.AVAILABLE:
-            raise ValueError("backend 'numba' needs numba (a dependency of vbi_ros: pip install numba); "
+            raise InputError("backend 'numba' needs numba (a dependency of vbi_ros: pip install numba); "
                              "use 'numpy' or 'auto'")
         self.backend = "numba" if backend == "numba" or (backend == "auto" and _kernel.AVAILABLE) \
             else "numpy"
         self._use_kernel = self.backend == "numba"
         if not (np.isfinite(dt) and dt > 0):
-            raise ValueError(f"dt must be finite and > 0 (s), got {dt}")
+            raise InputError(f"dt must be finite and > 0 (s), got {dt}")
         if not (0.0 <= beta <= 0.5 and 0.5 <= gamma <= 1.0):
-            raise ValueError(f"Newmark parameters need 0 <= beta <= 0.5 and 0.5 <= gamma <= 1, "
+            raise InputError(f"Newmark parameters need 0 <= beta <= 0.5 and 0.5 <= gamma <= 1, "
                              f"got beta={beta}, gamma={gamma}")
         for nm in ("elevation", "slope", "curvature"):
             if road is not None and not callable(getattr(road, nm, None)):
-                raise ValueError(f"road must be None or have elevation/slope/curvature(x, track); missing {nm}")
+                raise InputError(f"road must be None or have elevation/slope/curvature(x, track); missing {nm}")
         if modal_force is not None and not callable(modal_force):
-            raise ValueError(f"modal_force must be None or a callable f(k0, k1), got {modal_force!r}")
+            raise InputError(f"modal_force must be None or a callable f(k0, k1), got {modal_force!r}")
         self.stream = bool(stream)
         self.modes, self.road = modes, road
         self.dt, self.beta, self.gamma = float(dt), float(beta), float(gamma)
@@ -343,9 +347,9 @@ class CoupledSolver:
         zeta = np.broadcast_to(np.asarray(damping, float), om.shape).copy() \
             if np.ndim(damping) == 0 or np.shape(damping) == om.shape else None
         if zeta is None:
-            raise ValueError(f"damping must be a scalar or have {n} entries (one per mode), got shape {np.shape(damping)}")
+            raise InputError(f"damping must be a scalar or have {n} entries (one per mode), got shape {np.shape(damping)}")
         if not np.all((zeta >= 0) & (zeta < 1)):
-            raise ValueError("damping ratios must be in [0, 1)")
+            raise InputError("damping ratios must be in [0, 1)")
         self.omega, self.zeta, self.n_modes = om, zeta, n
         self.omega_ref = om
         self.stiffness_ratio = 1.0
@@ -394,13 +398,13 @@ class CoupledSolver:
         runs = list(runs)
         for r in runs:
             if not isinstance(r, VehicleRun):
-                raise ValueError(f"vehicles must be VehicleRun objects, got {type(r).__name__}")
+                raise InputError(f"vehicles must be VehicleRun objects, got {type(r).__name__}")
         tol = 1e-9 * self.dt
         t_now = self._step_index * self.dt
         if self._started:
             for r in runs:
                 if max(r.start_time, 0.0) < t_now - tol:
-                    raise ValueError(f"add_runs: a run starting at {max(r.start_time, 0.0):.6g} s "
+                    raise InputError(f"add_runs: a run starting at {max(r.start_time, 0.0):.6g} s "
                                      f"is in the past (the solver is at {t_now:.6g} s); add runs "
                                      "before they start")
         ids = []
@@ -517,7 +521,7 @@ class CoupledSolver:
         """Replace the external modal force source (see the class doc; None: none) from the
         next step on."""
         if modal_force is not None and not callable(modal_force):
-            raise ValueError(f"modal_force must be None or a callable f(k0, k1), got {modal_force!r}")
+            raise InputError(f"modal_force must be None or a callable f(k0, k1), got {modal_force!r}")
         self._modal_force = modal_force
         self._refill = True
 
@@ -533,7 +537,7 @@ class CoupledSolver:
         """
         r = float(r)
         if not (np.isfinite(r) and r > 0):
-            raise ValueError(f"stiffness ratio must be finite and > 0, got {r!r}")
+            raise InputError(f"stiffness ratio must be finite and > 0, got {r!r}")
         if r == self.stiffness_ratio:
             return
         self.stiffness_ratio = r
@@ -566,16 +570,16 @@ class CoupledSolver:
             ValueError: not a ModalBasis, another number of modes or length, bad q/qd shape.
         """
         if not isinstance(modes, ModalBasis):
-            raise ValueError(f"modes must be a ModalBasis, got {type(modes).__name__}")
+            raise InputError(f"modes must be a ModalBasis, got {type(modes).__name__}")
         n = self.n_modes
         om = np.asarray(modes.omega, float)
         if om.shape != (n,) or float(modes.length) != self.length:
-            raise ValueError(f"change_basis: the new basis must have {n} modes on {self.length:g} m, "
+            raise InputError(f"change_basis: the new basis must have {n} modes on {self.length:g} m, "
                              f"got {om.size} on {float(modes.length):g} m")
         q = np.array(q, float)
         qd = np.array(qd, float)
         if q.shape != (n,) or qd.shape != (n,):
-            raise ValueError(f"change_basis: q and qd must have shape ({n},), got {q.shape}, {qd.shape}")
+            raise InputError(f"change_basis: q and qd must have shape ({n},), got {q.shape}, {qd.shape}")
         kinks_new = self._kink_x if kinks is None else self._kink_positions(kinks)
         force_same = modal_force is False or modal_force is self._modal_force
         if (_same_basis(modes, self.modes) and np.array_equal(kinks_new, self._kink_x)
@@ -760,7 +764,7 @@ class CoupledSolver:
         if self._modal_force is not None:
             Fx = np.ascontiguousarray(self._modal_force(s0, s0 + B), dtype=float)
             if Fx.shape != (B, n):
-                raise ValueError(f"modal_force({s0}, {s0 + B}) must return shape ({B}, {n}), "
+                raise InputError(f"modal_force({s0}, {s0 + B}) must return shape ({B}, {n}), "
                                  f"got {Fx.shape}")
         self._bF = Fx
         if self._use_kernel:
@@ -927,7 +931,7 @@ class CoupledSolver:
         rhs[n:] = Ry
         _, _, a, info = _dgesv(A, rhs, overwrite_a=1, overwrite_b=0)
         if info != 0:
-            raise ValueError(f"coupled effective matrix is singular at t = {self.t:.6g} s (check "
+            raise InputError(f"coupled effective matrix is singular at t = {self.t:.6g} s (check "
                              "the vehicle parameters)")
         aq, ay = a[:n], a[n:]
         # contact forces at the new state: F is linear in the accelerations
@@ -978,8 +982,10 @@ class CoupledSolver:
         """Take ``n_steps`` steps; return the states after each (times t + dt ... t + n dt)."""
         n_steps = int(n_steps)
         if n_steps < 0:
-            raise ValueError(f"n_steps must be >= 0, got {n_steps}")
-        return self._run(n_steps, keep=True)
+            raise InputError(f"n_steps must be >= 0, got {n_steps}")
+        hist = self._run(n_steps, keep=True)
+        assert hist is not None   # keep=True returns the history
+        return hist
 
     def _run(self, n_steps: int, keep: bool) -> History | None:
         """``n_steps`` steps in pieces that stay within one chunk (one live set, one table
@@ -999,7 +1005,7 @@ class CoupledSolver:
                 segs.append([s, self._live.copy(), self._off.copy(), self._wslice.copy(), veh, 0])
             seg = segs[-1]
             u = seg[5]
-            bq = tuple(x[i:i + m] for x in bridge) if keep else \
+            bq = tuple(x[i:i + m] for x in bridge) if bridge is not None else \
                 self._history_arrays(m)[:4]
             arr = bq + tuple(x[u:u + m] for x in seg[4])
             seg[5] = u + m
@@ -1022,7 +1028,7 @@ class CoupledSolver:
             if not keep:
                 segs.clear()
             i += m
-        if not keep:
+        if bridge is None:
             return None
         return self._assemble(bridge, [(g[0], g[1], g[2], g[3], tuple(x[:g[5]] for x in g[4]))
                                        for g in segs])
@@ -1136,7 +1142,7 @@ class CoupledSolver:
                 k0, k1, i, chunk, wact, vact,
                 kt.nder, kt.newmark, kt.modal, kt.vehicles, state, rows, self._solve_path)
             if bad >= 0:
-                raise ValueError(f"coupled effective matrix is singular at t = "
+                raise InputError(f"coupled effective matrix is singular at t = "
                                  f"{(self._b0 + bad) * dt:.6g} s (check the vehicle parameters)")
             m = k1 - k0
             self._step_index = s + m - 1

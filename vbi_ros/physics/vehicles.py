@@ -23,8 +23,17 @@ spring, used for rigid contacts of moving forces/masses) or zero coefficients dr
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Any, Literal
 
 import numpy as np
+
+from vbi_ros.errors import InputError
+
+__all__ = ["G", "TRACKS", "Wheel", "VehicleModel", "SprungMassParams", "Truck7DOFParams",
+           "SPRUNG_MASS_DEFAULTS", "TRUCK7DOF_DEFAULTS", "AXLE_ROLL_FACTOR", "axle_roll_inertia",
+           "MovingForce", "MovingMass", "SprungMass", "Truck7DOF", "PAPER_EX2_SPEED",
+           "PAPER_EX3_SPEED", "paper_ex2_sdof"]
+
 
 #: standard gravity, m/s^2 (acts along -z)
 G = 9.80665
@@ -59,19 +68,19 @@ class Wheel:
 
     def __post_init__(self):
         if self.track not in TRACKS:
-            raise ValueError(f"wheel {self.name!r}: track must be one of {TRACKS}, got {self.track!r}")
+            raise InputError(f"wheel {self.name!r}: track must be one of {TRACKS}, got {self.track!r}")
         for nm in ("dx", "dy", "c_tyre", "mass_rigid", "force"):
             if not np.isfinite(getattr(self, nm)):
-                raise ValueError(f"wheel {self.name!r}: {nm} must be finite, got {getattr(self, nm)}")
+                raise InputError(f"wheel {self.name!r}: {nm} must be finite, got {getattr(self, nm)}")
         if not self.k_tyre > 0:
-            raise ValueError(f"wheel {self.name!r}: k_tyre must be > 0 (np.inf = rigid), got {self.k_tyre}")
+            raise InputError(f"wheel {self.name!r}: k_tyre must be > 0 (np.inf = rigid), got {self.k_tyre}")
         if self.c_tyre < 0 or self.mass_rigid < 0:
-            raise ValueError(f"wheel {self.name!r}: c_tyre and mass_rigid must be >= 0")
+            raise InputError(f"wheel {self.name!r}: c_tyre and mass_rigid must be >= 0")
         L = np.asarray(self.L, dtype=float).reshape(-1)
         object.__setattr__(self, "L", L)
         if not np.isfinite(self.k_tyre):
             if np.any(L != 0.0) or self.c_tyre != 0.0:
-                raise ValueError(f"wheel {self.name!r}: a rigid contact (k_tyre=inf) cannot attach to "
+                raise InputError(f"wheel {self.name!r}: a rigid contact (k_tyre=inf) cannot attach to "
                                  "vehicle DOFs or carry tyre damping; give a finite k_tyre")
 
     @property
@@ -119,14 +128,14 @@ class VehicleModel:
         for nm in ("M", "C", "K"):
             a = getattr(self, nm)
             if a.shape != (n, n):
-                raise ValueError(f"{type(self).__name__}.{nm} must be ({n}, {n}), got {a.shape}")
+                raise InputError(f"{type(self).__name__}.{nm} must be ({n}, {n}), got {a.shape}")
         if self.gravity.shape != (n,):
-            raise ValueError(f"{type(self).__name__}.gravity must be ({n},)")
+            raise InputError(f"{type(self).__name__}.gravity must be ({n},)")
         for w in self.wheels:
             if w.L.shape != (n,):
-                raise ValueError(f"wheel {w.name!r}: L must have {n} entries, got {w.L.shape}")
+                raise InputError(f"wheel {w.name!r}: L must have {n} entries, got {w.L.shape}")
         if not self.wheels:
-            raise ValueError(f"{type(self).__name__} needs at least one wheel")
+            raise InputError(f"{type(self).__name__} needs at least one wheel")
 
     @property
     def wheel_dx(self) -> np.ndarray:
@@ -148,7 +157,7 @@ class VehicleModel:
         direction, which decides where the wheels are (``x + direction*dx``) and which side is left.
         """
         if direction not in (1, -1):
-            raise ValueError(f"direction must be +1 or -1, got {direction}")
+            raise InputError(f"direction must be +1 or -1, got {direction}")
         if self.ndof == 0:
             return np.zeros(0)
         rhs = self.gravity.copy()
@@ -161,7 +170,7 @@ class VehicleModel:
         try:
             return np.linalg.solve(A, rhs)
         except np.linalg.LinAlgError:
-            raise ValueError(f"{type(self).__name__}: stiffness with tyres is singular; every DOF "
+            raise InputError(f"{type(self).__name__}: stiffness with tyres is singular; every DOF "
                              "must be held by a spring") from None
 
     def static_contact_forces(self, road=None, x: float = 0.0, direction: int = 1) -> np.ndarray:
@@ -211,7 +220,7 @@ class Truck7DOFParams:
     k_tyre_rear: float = 4735000.0       # N/m
     c_tyre_front: float = 0.0            # N s/m per tyre
     c_tyre_rear: float = 0.0             # N s/m per tyre
-    tyre_stiffness_per: str = "axle"     # "axle" | "wheel"
+    tyre_stiffness_per: Literal["axle", "wheel"] = "axle"
     l_front: float = 3.73                # m, front axle ahead of the body centre
     l_rear: float = 1.12                 # m, rear axle behind it
     s_front: float = 2.40                # m, front track
@@ -235,7 +244,7 @@ def _pos(name: str, value: float, allow_zero: bool = False) -> float:
     value = float(value)
     ok = value >= 0 if allow_zero else value > 0
     if not (np.isfinite(value) and ok):
-        raise ValueError(f"{name} must be finite and {'>= 0' if allow_zero else '> 0'}, got {value}")
+        raise InputError(f"{name} must be finite and {'>= 0' if allow_zero else '> 0'}, got {value}")
     return value
 
 
@@ -247,18 +256,18 @@ class MovingForce(VehicleModel):
     """
 
     def __init__(self, P: float | list[float] = 1.0, dx: float | list[float] | None = None):
-        P = np.atleast_1d(np.asarray(P, dtype=float))
-        dx = np.zeros_like(P) if dx is None else np.atleast_1d(np.asarray(dx, dtype=float))
-        if P.shape != dx.shape or P.ndim != 1 or len(P) == 0:
-            raise ValueError(f"MovingForce: P and dx must be equal-length 1-D, got {P.shape} and {dx.shape}")
-        if not np.all(np.isfinite(P)):
-            raise ValueError("MovingForce: P must be finite (N)")
-        self.P = P
+        loads = np.atleast_1d(np.asarray(P, dtype=float))
+        ahead = np.zeros_like(loads) if dx is None else np.atleast_1d(np.asarray(dx, dtype=float))
+        if loads.shape != ahead.shape or loads.ndim != 1 or len(loads) == 0:
+            raise InputError(f"MovingForce: P and dx must be equal-length 1-D, got {loads.shape} and {ahead.shape}")
+        if not np.all(np.isfinite(loads)):
+            raise InputError("MovingForce: P must be finite (N)")
+        self.P = loads
         self.dof_names = []
         self.M = self.C = self.K = np.zeros((0, 0))
         self.gravity = np.zeros(0)
         self.wheels = [Wheel(f"axle{i}", float(d), 0.0, "center", np.zeros(0), force=float(p))
-                       for i, (p, d) in enumerate(zip(P, dx))]
+                       for i, (p, d) in enumerate(zip(loads, ahead))]
         self._check()
 
 
@@ -300,7 +309,7 @@ class SprungMass(VehicleModel):
         c_tyre = _pos("SprungMass c_tyre (N s/m)", c_tyre, allow_zero=True)
         if k_tyre is None:
             if c_tyre:
-                raise ValueError("SprungMass: c_tyre needs k_tyre (a tyre spring)")
+                raise InputError("SprungMass: c_tyre needs k_tyre (a tyre spring)")
             self.dof_names = ["body_bounce"]
             self.M = np.array([[self.m_body]])
             self.C = np.zeros((1, 1))
@@ -311,7 +320,7 @@ class SprungMass(VehicleModel):
         else:
             k_tyre = _pos("SprungMass k_tyre (N/m)", k_tyre)
             if self.m_unsprung == 0:
-                raise ValueError("SprungMass: k_tyre needs m_unsprung > 0 (springs in series "
+                raise InputError("SprungMass: k_tyre needs m_unsprung > 0 (springs in series "
                                  "through a massless node are not supported)")
             self.dof_names = ["body_bounce", "axle_bounce"]
             self.M = np.diag([self.m_body, self.m_unsprung])
@@ -370,7 +379,7 @@ class Truck7DOF(VehicleModel):
                  l_rear: float = _T.l_rear,
                  s_front: float = _T.s_front,
                  s_rear: float | None = _T.s_rear):
-        p = {}
+        p: dict[str, Any] = {}   # floats, and tyre_stiffness_per (a str)
         for nm, v in [("m_body", m_body), ("I_pitch", I_pitch), ("I_roll", I_roll),
                       ("m_axle_front", m_axle_front), ("m_axle_rear", m_axle_rear),
                       ("k_susp_front", k_susp_front), ("k_susp_rear", k_susp_rear),
@@ -382,15 +391,15 @@ class Truck7DOF(VehicleModel):
             p[nm] = _pos(f"Truck7DOF {nm}", v, allow_zero=True)
         p["s_rear"] = p["s_front"] if s_rear is None else _pos("Truck7DOF s_rear", s_rear)
         if tyre_stiffness_per not in ("axle", "wheel"):
-            raise ValueError(f"Truck7DOF tyre_stiffness_per must be 'axle' or 'wheel', got {tyre_stiffness_per!r}")
+            raise InputError(f"Truck7DOF tyre_stiffness_per must be 'axle' or 'wheel', got {tyre_stiffness_per!r}")
         p["tyre_stiffness_per"] = tyre_stiffness_per
-        for i, (nm, v) in enumerate([("I_roll_axle_front", I_roll_axle_front),
-                                     ("I_roll_axle_rear", I_roll_axle_rear)]):
-            if v is None:
+        for i, (nm, given) in enumerate([("I_roll_axle_front", I_roll_axle_front),
+                                         ("I_roll_axle_rear", I_roll_axle_rear)]):
+            if given is None:
                 m_a = p["m_axle_front" if i == 0 else "m_axle_rear"]
                 s = p["s_front" if i == 0 else "s_rear"]
-                v = axle_roll_inertia(m_a, s)
-            p[nm] = _pos(f"Truck7DOF {nm}", v)
+                given = axle_roll_inertia(m_a, s)
+            p[nm] = _pos(f"Truck7DOF {nm}", given)
         self.params = p
 
         self.dof_names = ["body_bounce", "body_pitch", "body_roll", "front_axle_bounce",
@@ -409,7 +418,7 @@ class Truck7DOF(VehicleModel):
         self.K = np.zeros((7, 7))
         self.C = np.zeros((7, 7))
         self.wheels = []
-        self.suspension_B = []
+        rows_B: list[np.ndarray] = []
         for axle, axle_name in ((0, "front"), (1, "rear")):
             iy, iphi = 3 + 2 * axle, 4 + 2 * axle
             for side, side_name in ((1, "left"), (-1, "right")):
@@ -418,7 +427,7 @@ class Truck7DOF(VehicleModel):
                 B = np.zeros(7)
                 B[0], B[1], B[2] = 1.0, -dx_ax[axle], dy
                 B[iy], B[iphi] = -1.0, -dy
-                self.suspension_B.append(B)
+                rows_B.append(B)
                 # Lagrange: V = 1/2 k (B y)^2, D = 1/2 c (B y')^2 -> K += k B B^T, C += c B B^T
                 self.K += ks[axle] * np.outer(B, B)
                 self.C += cs[axle] * np.outer(B, B)
@@ -426,7 +435,7 @@ class Truck7DOF(VehicleModel):
                 L[iy], L[iphi] = 1.0, dy
                 self.wheels.append(Wheel(f"{axle_name}_{side_name}", dx_ax[axle], dy, side_name, L,
                                          k_tyre=kt[axle], c_tyre=ct[axle]))
-        self.suspension_B = np.array(self.suspension_B)
+        self.suspension_B = np.array(rows_B)
         self._check()
 
     def suspension_forces(self, y: np.ndarray, yd: np.ndarray | None = None) -> np.ndarray:

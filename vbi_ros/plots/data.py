@@ -12,6 +12,7 @@ import json
 import math
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -141,7 +142,7 @@ def _from_bag(p: Path) -> Run:
                           "plot needs a bag written by vbi_ros")
     run = Run(gt.get("scenario_name") or p.name, p, gt)
     scn = data.scenario if isinstance(data.scenario, dict) else {}
-    scn_sensors = {s.get("id"): s for s in (scn.get("sensors") or [])
+    scn_sensors: dict[Any, dict] = {s.get("id"): s for s in (scn.get("sensors") or [])
                    if isinstance(s, dict)} if isinstance(scn.get("sensors"), list) else {}
     for s in _gt_sensors(gt, p):
         found = read_values(data, s, scn_sensors.get(s["id"]))

@@ -5,6 +5,8 @@ import importlib
 
 from vbi_ros.errors import ConfigError
 
+__all__ = ["get_message", "string_list_parameter", "as_number", "declare_number"]
+
 
 def get_message(msgtype: str):
     """The Python message class of ``pkg/msg/Type`` (e.g. ``sensor_msgs/msg/Imu``)."""
@@ -27,9 +29,9 @@ def string_list_parameter(node, name: str) -> list[str]:
 
 def as_number(name: str, value) -> float:
     """``value`` of parameter ``name`` as a float: an integer or a double (``-p x:=5`` gives
-    an INTEGER, ``-p x:=5.0`` a DOUBLE; both mean 5), anything else is a ValueError."""
+    an INTEGER, ``-p x:=5.0`` a DOUBLE; both mean 5), anything else is a ConfigError."""
     if isinstance(value, bool) or not isinstance(value, (int, float)):
-        raise ValueError(f"parameter '{name}' must be a number (integer or double), "
+        raise ConfigError(f"parameter '{name}' must be a number (integer or double), "
                          f"got {value!r}")
     return float(value)
 

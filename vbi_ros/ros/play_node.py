@@ -27,8 +27,11 @@ from vbi_ros.bags.playback import CLOCK_TOPIC, add_play_arguments, plan
 from vbi_ros.errors import VbiError
 from vbi_ros.ros.flow import FlowGate, use_fast_heartbeats
 from vbi_ros.ros.interfaces import get_message
-from vbi_ros.ros.process import run_node
+from vbi_ros.ros.process import report_failure, run_node
 from vbi_ros.ros.qos import qos_from_dict
+
+__all__ = ["NODE_NAME", "SETTLE_S", "SETTLE_MIN_S", "SETTLE_MAX_S", "PlayerNode", "play", "main",
+           "run"]
 
 NODE_NAME = "vbi_player"
 #: discovery has settled when the matched subscribers stayed the same this long (s) ...
@@ -56,12 +59,13 @@ class PlayerNode(Node):
             from rclpy.qos import QoSProfile, ReliabilityPolicy
             self.clock_pub = self.create_publisher(
                 Clock, CLOCK_TOPIC, QoSProfile(depth=1, reliability=ReliabilityPolicy.BEST_EFFORT))
-        self.clock_period = 1.0 / clock_hz if clock_hz else None
+        self.clock_period = 1.0 / clock_hz if clock_hz else 0.0   # 0: no clock published
 
     def publish_clock(self, ns: int) -> None:
         msg = Clock()
         msg.clock.sec, msg.clock.nanosec = divmod(int(ns), 1_000_000_000)
-        self.clock_pub.publish(msg)
+        if self.clock_pub is not None:
+            self.clock_pub.publish(msg)
 
     def subscribers_ready(self, n: int) -> bool:
         return all(p.get_subscription_count() >= n for p in self.pubs.values())
@@ -150,9 +154,8 @@ def run(args, ros_args=(), prog: str = "play") -> int:
         return 2
     try:
         playback = plan(args.bag, skip_clock=args.clock is not None, topics=args.topics)
-    except (VbiError, ValueError) as exc:
-        print(f"{prog}: error: {exc}", file=sys.stderr)
-        return 2
+    except (VbiError, OSError) as exc:   # anything else is a bug: it propagates
+        return report_failure(prog, exc)
 
     def body(node: PlayerNode, stopped) -> int:
         if args.wait_for_subscribers > 0:

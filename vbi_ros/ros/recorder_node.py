@@ -26,6 +26,7 @@ import json
 import re
 import sys
 import threading
+from typing import Any
 
 import rclpy
 from diagnostic_msgs.msg import DiagnosticArray
@@ -35,13 +36,14 @@ from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.serialization import deserialize_message
+from rclpy.subscription import Subscription
 
 from vbi_ros.bags.contract import load_contract
 from vbi_ros.bags.integrity import RECORDING_KEY
 from vbi_ros.bags.writer import BagWriter
 from vbi_ros.errors import VbiError
 from vbi_ros.ros.interfaces import declare_number, get_message, string_list_parameter
-from vbi_ros.ros.process import run_node
+from vbi_ros.ros.process import report_failure, run_node
 from vbi_ros.ros.qos import qos_to_dict
 
 NODE_NAME = "vbi_recorder"
@@ -76,7 +78,7 @@ def adapted_qos(offered: list[QoSProfile], depth: int = 1000) -> QoSProfile:
 class RecorderNode(Node):
     """Subscribes (raw) to the selected topics as they appear and writes every message."""
 
-    def __init__(self, **kwargs):
+    def __init__(self, **kwargs: Any) -> None:
         super().__init__(NODE_NAME, **kwargs)
         self.declare_parameter("output", "")
         self.declare_parameter("topics", Parameter.Type.STRING_ARRAY)
@@ -113,7 +115,7 @@ class RecorderNode(Node):
         self.published_final = False              # its counts at the end of its run came
         self._reliable: set[str] = set()
         self._pending: list = []  # (conn, topic, data) received before the first /clock
-        self._subs: dict[str, object] = {}
+        self._subs: dict[str, Subscription | None] = {}   # None: seen, not recorded
         self._lock = threading.Lock()
         self.failed: Exception | None = None
         # discovery runs on the steady clock: with use_sim_time, ROS time stands still until
@@ -325,9 +327,8 @@ def _run(node: RecorderNode, stopped) -> int:
     elif report["published"]:
         print("recorder_node: warning: the sim node's final message counts did not arrive; "
               "completeness not verified", file=sys.stderr)
-    if node.failed is not None:
-        print(f"recorder_node: error: {node.failed}", file=sys.stderr)
-        return 1
+    if node.failed is not None:   # a full disk is the user's; anything else a bug
+        return report_failure("recorder_node", node.failed)
     return 0
 
 

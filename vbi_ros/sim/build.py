@@ -7,12 +7,17 @@ a piece and a vehicle say which physics object they describe (``physics()``,
 """
 from __future__ import annotations
 
+from typing import Any
+
 from vbi_ros.physics import beam as pb
 from vbi_ros.physics import vehicles as pv
 from vbi_ros.physics.crack import Crack as PhysCrack
 from vbi_ros.physics.roughness import RoadProfile
 from vbi_ros.physics.solver import CoupledSolver, VehicleRun
 from vbi_ros.sim import scenario as sc
+
+__all__ = ["build_piece", "build_beam", "modal_options", "build_vehicle_model", "build_runs",
+           "path_extent", "build_road", "build_solver"]
 
 
 def build_piece(p) -> pb.Piece:
@@ -127,7 +132,7 @@ def build_road(scn: sc.Scenario, runs: list[VehicleRun], seed: int | None = None
         return None
     x_min, x_max = path_extent(scn, runs) if extent is None else extent
     seed = scn.road_seed() if seed is None else seed
-    common = dict(x_min=x_min, x_max=x_max, convention=road.convention, n1=road.n1,
+    common: dict[str, Any] = dict(x_min=x_min, x_max=x_max, convention=road.convention, n1=road.n1,
                   n2=road.n2, seed=seed, correlation=road.correlation)
     if road.class_ is not None:
         cls = road.iso_letter if road.convention == "iso8608" else road.class_

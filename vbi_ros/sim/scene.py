@@ -21,6 +21,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from vbi_ros.errors import InputError
 from vbi_ros.sim import kinds
 
 #: drawing sizes (m): wheel radius, body height and clearance above the axles, overhang of the
@@ -188,6 +189,7 @@ class SceneBuilder:
         # deck points include supports and cracks, so kinks and support points show exactly
         self.deck_x = np.unique(np.concatenate([xs, xc, xsup]))
         self._phi_deck = modes.shape(self.deck_x)
+        self.deck_h: np.ndarray | None   # None: a piece's section height is unknown
         try:
             self.deck_h = np.asarray(beam.height(self.deck_x), float)
         except (TypeError, ValueError):   # a piece without a known section height
@@ -226,7 +228,7 @@ class SceneBuilder:
         except (TypeError, ValueError):
             value = float("nan")
         if not (math.isfinite(value) and value > 0):
-            raise ValueError(f"marker_scale must be a finite number > 0 (0 = auto), "
+            raise InputError(f"marker_scale must be a finite number > 0 (0 = auto), "
                              f"got {scale!r}")
         self.scale = value
         return value
@@ -378,4 +380,5 @@ class _Row:
 
 
 __all__ = ["Scene", "SceneBatch", "SceneBuilder", "VehicleBox", "auto_scale",
-           "static_reference_deflection", "quaternion_rpy", "rotate"]
+           "static_reference_deflection", "quaternion_rpy", "rotate", "BODY_HEIGHT",
+           "WHEEL_RADIUS"]

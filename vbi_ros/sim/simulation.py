@@ -17,18 +17,21 @@ from __future__ import annotations
 import json
 import threading
 from collections import OrderedDict
+from collections.abc import Callable
 from contextlib import contextmanager
 from dataclasses import dataclass, field
 from pathlib import Path
 from types import SimpleNamespace
+from typing import Any
 
 import numpy as np
 
-from vbi_ros.errors import ConfigError, VbiError
+from vbi_ros.errors import ConfigError, InputError
 from vbi_ros.physics import _kernel
 from vbi_ros.sim import _disk_lru, budget, build, kinds, monitoring
 from vbi_ros.sim import scenario as sc
 from vbi_ros.sim.kinds import ODOM_CHANNELS
+from vbi_ros.sim.scenario.sensors import BridgeSensor
 from vbi_ros.sim.sensors import SignalChain, process_chains, sensor_seed
 
 
@@ -75,14 +78,13 @@ class SensorInfo:
 
 @contextmanager
 def _located(name: str, where: str):
-    """Turn the physics layer's ValueError for bad input (and numerical failures on the
-    user's numbers) while building ``where`` into a one-line ConfigError naming the scenario
-    part; the project's own errors pass through."""
+    """Turn a model's :class:`~vbi_ros.errors.InputError` (bad input to the physics or the
+    sensor models) while building ``where`` into a one-line ConfigError naming the scenario
+    part. The project's other errors pass through, and so does anything else (a ValueError
+    from numpy, say): that is an internal failure, not the user's mistake."""
     try:
         yield
-    except VbiError:
-        raise
-    except (ValueError, ArithmeticError) as exc:  # LinAlgError is a ValueError
+    except InputError as exc:
         msg = " ".join(str(exc).split()) or type(exc).__name__
         raise ConfigError(f"scenario {name}: {where}: {msg}") from None
 
@@ -99,7 +101,9 @@ def _process_while(chains, values: np.ndarray, active: np.ndarray) -> list:
         for a, b in zip(bounds[:-1], bounds[1:]):
             if active[a]:
                 i, m, c = chain.process(values[a:b, col:col + chain.dims])
-                idx.append(i + a), meas.append(m), clean.append(c)
+                idx.append(i + a)
+                meas.append(m)
+                clean.append(c)
             else:
                 chain.skip(b - a)
         out.append((np.concatenate(idx), np.vstack(meas), np.vstack(clean)))
@@ -292,19 +296,20 @@ class Simulation:
         with _located(self.name, "bridge (modal analysis of the pieces, supports and cracks)"):
             self.modes = _beam_modes(scenario, self.beam)
         self.base_beam, self.base_modes = self.beam, self.modes
-        self.timeline = None
+        self.timeline: Any = None   # the DamageTimeline of a damage section
         self._states: dict[int, tuple] = {}
         if scenario.damage is not None:
             with _located(self.name, "damage"):
-                self.timeline = monitoring.build_damage(scenario, self.beam)
-            self._change_steps = monitoring.change_steps(self.timeline, self.dt)
-            n = len(self.timeline)
+                self.timeline = timeline = monitoring.build_damage(scenario, self.beam)
+            assert timeline is not None   # a damage section builds a timeline
+            self._change_steps = monitoring.change_steps(timeline, self.dt)
+            n = len(timeline)
             if n > 1:
                 budget.notify(f"damage timeline: {n} states, a modal analysis each...")
             with _located(self.name, "damage (modal analysis of a damage state)"):
                 for k in range(n):          # every state's modes now, not mid-stream
                     self._state_beam_modes(k)
-        self._intact_omega = None
+        self._intact_omega: np.ndarray | None = None
         self.warnings = list(scenario.warnings())
         w = sc.dt_warning(self.dt, float(self.modes.omega[-1]), scenario.solver.beta,
                           scenario.solver.gamma)
@@ -336,7 +341,9 @@ class Simulation:
         if scn.monitoring:
             self._reset_monitoring()
         else:
-            self._thermal = self._traffic = self._ambient = None
+            self._thermal: monitoring.Thermal | None = None
+            self._traffic: monitoring.TrafficSource | None = None
+            self._ambient = None
             with _located(self.name, "road"):
                 self.road = build.build_road(scn, self.runs, seed=self._road_seed)
             with _located(self.name, "solver (with the vehicles and road)"):
@@ -390,7 +397,7 @@ class Simulation:
                                                      self.seeds["ambient"])
         self._ratio = 1.0
         self._ratio_block = -1
-        options = {"kinks": [c.x for c in self.beam.cracks]}
+        options: dict[str, Any] = {"kinks": [c.x for c in self.beam.cracks]}
         if self._traffic is not None:
             options["stream"] = True
         if self._ambient is not None:
@@ -520,7 +527,7 @@ class Simulation:
             points: list = []
             for s in scn.sensors:
                 response = kinds.kind(s.type).static_response
-                if response is not None and 0.0 <= s.x <= L:
+                if response is not None and isinstance(s, BridgeSensor) and 0.0 <= s.x <= L:
                     pt = [float(s.x), response]
                     if pt not in points:
                         points.append(pt)
@@ -546,12 +553,12 @@ class Simulation:
         veh = {v.id: (i, r.model, v) for i, (v, r) in enumerate(zip(scn.vehicles, self.runs))}
         self.sensors: list[SensorInfo] = []
         self._chains: dict[str, list[SignalChain]] = {}
-        self._eval: dict[str, object] = {}
+        self._eval: dict[str, Callable[[_Rows], np.ndarray]] = {}
         for s in scn.sensors:
             k = kinds.kind(s.type)
             vehicle = getattr(s, "vehicle", None)
-            if k.mount == kinds.BRIDGE and not 0.0 <= s.x <= L:
-                raise ValueError(f"sensor {s.id}: x = {s.x:g} m outside [0, {L:g}] m")
+            if k.mount == kinds.BRIDGE and isinstance(s, BridgeSensor) and not 0.0 <= s.x <= L:
+                raise InputError(f"sensor {s.id}: x = {s.x:g} m outside [0, {L:g}] m")
             sampling = k.sample(self._site(s, veh), s)
             chains = list(sampling.chains)
             self._eval[s.id] = sampling.evaluate
@@ -656,7 +663,7 @@ class Simulation:
         fixed steps, so the results do not depend on ``n_steps``)."""
         n = int(min(max(int(n_steps), 0), self.steps_left))
         batch = Batch(step0=self.step_count, step1=self.step_count + n)
-        out = {info.id: ([], [], []) for info in self.sensors}
+        out: dict[str, tuple[list, list, list]] = {info.id: ([], [], []) for info in self.sensors}
         first_step = None
         if self._pending0:
             self._sample(0, self._current_rows(), out)
@@ -822,6 +829,7 @@ class Simulation:
             (self.beam, self.modes)
         cracks = []
         for c in beam.cracks:
+            assert c.flexibility is not None   # the beam resolves each crack's flexibility
             h = beam.height(c.x)
             cracks.append({"x": float(c.x),
                            "depth": None if c.depth is None else float(c.depth),
@@ -848,7 +856,8 @@ class Simulation:
             "sensors": [{"id": s.id, "type": s.type, "rate_hz": s.rate,
                          "x": getattr(s.spec, "x", None), "vehicle": s.vehicle,
                          "channels": list(s.channels),
-                         "noise_variance": [float(v) for v in s.noise_variance]}
+                         "noise_variance": [float(v) for v in s.noise_variance]
+                         if s.noise_variance is not None else []}
                         for s in self.sensors],
             "seed": self.seed,
             "road_seed": self._road_seed,

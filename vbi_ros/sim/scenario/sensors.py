@@ -28,7 +28,10 @@ class Noise(_Model):
 
     def rms_at(self, rate: float) -> float:
         """RMS (sensor unit) of the noise in samples taken at ``rate`` Hz."""
-        return self.rms if self.rms is not None else self.density * math.sqrt(rate / 2.0)
+        if self.rms is not None:
+            return self.rms
+        assert self.density is not None   # exactly one of rms, density (_one)
+        return self.density * math.sqrt(rate / 2.0)
 
 
 class ADC(_Model):
@@ -126,6 +129,11 @@ class Odometry(_VehicleSensor):
 
     type: Literal["odometry"] = Field(description="Sensor kind.")
 
+
+#: the mounts' base models, to narrow a :data:`Sensor` (a bridge sensor has ``x``, a
+#: vehicle sensor ``vehicle``); which kind has which mount: :mod:`vbi_ros.sim.kinds`
+BridgeSensor = _BridgeSensor
+VehicleSensor = _VehicleSensor
 
 #: every sensor model, discriminated by ``type``; each type is a kind of
 #: :mod:`vbi_ros.sim.kinds` (what it measures, its mount, unit, how it samples the run)
