@@ -14,8 +14,8 @@ import yaml
 
 _Dumper = getattr(yaml, "CSafeDumper", yaml.SafeDumper)
 _Loader = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
-#: the safe loader class to subclass (libyaml's C parser when available; the type checker
-#: sees PyYAML's, whose interface libyaml's shares)
+#: the safe loader class to subclass (libyaml's C parser when available); typed as the
+#: pure-Python class, whose interface libyaml's mirrors
 if TYPE_CHECKING:
     SafeLoader = yaml.SafeLoader
 else:

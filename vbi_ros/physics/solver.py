@@ -1006,7 +1006,7 @@ class CoupledSolver:
             seg = segs[-1]
             u = seg[5]
             bq = tuple(x[i:i + m] for x in bridge) if bridge is not None else \
-                self._history_arrays(m)[:4]   # bridge: the kept arrays (keep)
+                self._history_arrays(m)[:4]
             arr = bq + tuple(x[u:u + m] for x in seg[4])
             seg[5] = u + m
             if self._use_kernel:
@@ -1028,7 +1028,7 @@ class CoupledSolver:
             if not keep:
                 segs.clear()
             i += m
-        if not keep or bridge is None:
+        if bridge is None:
             return None
         return self._assemble(bridge, [(g[0], g[1], g[2], g[3], tuple(x[:g[5]] for x in g[4]))
                                        for g in segs])
