@@ -24,11 +24,27 @@ def _alarm(ns, level, state, location=None):
     return bytes(STORE.serialize_cdr(msg, "diagnostic_msgs/msg/DiagnosticArray"))
 
 
-def outputs_bag(path, windows, truths=(), epoch=1.0):
+def _state_msg(ns, index, temperature, e_ratio):
+    T = STORE.types
+    hdr = T["std_msgs/msg/Header"](stamp=T["builtin_interfaces/msg/Time"](
+        sec=ns // 10**9, nanosec=ns % 10**9), frame_id="bridge")
+    msg = T["geometry_msgs/msg/Vector3Stamped"](header=hdr, vector=T["geometry_msgs/msg/Vector3"](
+        x=float(index), y=float(temperature), z=float(e_ratio)))
+    return bytes(STORE.serialize_cdr(msg, "geometry_msgs/msg/Vector3Stamped"))
+
+
+def outputs_bag(path, windows, truths=(), epoch=1.0, state=None):
     """``windows``: dicts with t_start, t_end, freqs (list), level, state, [location],
-    [indicator, threshold]; ``truths``: [(t, ground-truth dict)] logged at t."""
+    [indicator, threshold]; ``truths``: [(t, ground-truth dict)] logged at t; ``state``:
+    optional (t, damage-state index, T (deg C), E/E_ref) arrays written on
+    /vbi/ground_truth/state."""
     c = load_contract().topics
     w = BagWriter(path, sim_epoch=epoch)
+    if state is not None:
+        sc = w.add_topic(c["ground_truth_state"].name, c["ground_truth_state"].type)
+        for t, k, temp, r in zip(*state):
+            ns = int(to_stamp_ns(t, epoch))
+            w.write(sc, _state_msg(ns, k, temp, r), ns, ns)
     if truths:
         gc = w.add_topic("/vbi/ground_truth", "std_msgs/msg/String")
         for t, gt in truths:

@@ -26,11 +26,11 @@ def truth(freqs, cracks=(), **extra):
 
 
 def accel_bag(path, t, data, sensors=("A1", "A2", "A3"), truths=(), epoch=1.0,
-              temperature=None):
+              temperature=None, state=None):
     """A bag of bridge accelerometers ``data`` (n, sensors) at times ``t`` (sim s), the
     ground-truth timeline ``truths`` = [(t_effective, dict)], each logged at its time, and
     optionally ``temperature`` = (t, deg C) on /env/temperature (sensor_msgs/Temperature,
-    serialized by rosbags)."""
+    serialized by rosbags), and ``state`` = (t, index, T, E/E_ref) on /vbi/ground_truth/state."""
     c = load_contract()
     spec = c.topics["bridge_accel"]
     w = BagWriter(path, sim_epoch=epoch)
@@ -46,6 +46,12 @@ def accel_bag(path, t, data, sensors=("A1", "A2", "A3"), truths=(), epoch=1.0,
                       encoder_for(spec, sensor_id=sid).encode(
                           st, linear_acceleration__z=data[:, k]), st))
     w.write_merged(items)
+    if state is not None:
+        from outputs import _state_msg
+        sc = w.add_topic("/vbi/ground_truth/state", "geometry_msgs/msg/Vector3Stamped")
+        for tt, k, temp, r in zip(*state):
+            ns = int(to_stamp_ns(tt, epoch))
+            w.write(sc, _state_msg(ns, k, temp, r), ns)
     if temperature is not None:
         from rosbags.typesys import Stores, get_typestore
         store = get_typestore(Stores.ROS2_JAZZY)

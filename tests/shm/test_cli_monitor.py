@@ -21,8 +21,10 @@ def small_bag(tmp_path_factory):
     fs = 50.0
     y = modal_response(fs, 75.0, [2.7, 4.8, 6.4], [0.01, 0.015, 0.02], seed=8)
     t = np.arange(len(y)) / fs
+    ts = np.arange(0.0, 75.0, 1.0)
     return accel_bag(tmp_path_factory.mktemp("b") / "in", t, y,
-                     truths=[(0.0, truth([2.7, 4.8, 6.4]))])
+                     truths=[(0.0, truth([2.7, 4.8, 6.4]))],
+                     state=(ts, np.zeros(len(ts)), 15.0 + 0.01 * ts, 1.0 + 1e-4 * ts))
 
 
 def _one_line_error(capsys, *needles):
@@ -44,6 +46,12 @@ def test_monitor_writes_a_harness_bag_and_a_csv_that_score_reads(small_bag, tmp_
     assert {"/vbi/shm/modes", "/vbi/shm/damage_indicator", "/vbi/shm/alarm",
             "/vbi/ground_truth"} <= set(bag.topics)
     assert len(bag.topics["/vbi/shm/modes"]) == 4
+    # the truth's state stream (T, E/E_ref) is carried over, so the bag alone scores
+    st_in, st_out = load(small_bag).topics["/vbi/ground_truth/state"], \
+        bag.topics["/vbi/ground_truth/state"]
+    np.testing.assert_array_equal(st_out.fields["vector"], st_in.fields["vector"])
+    np.testing.assert_array_equal(st_out.log_time, st_in.log_time)
+    np.testing.assert_allclose(st_out.t, st_in.t, atol=1e-6)
     cfg = json.loads(bag.custom_data["vbi_ros.monitor"])
     assert cfg["config"]["window_s"] == 30.0 and cfg["sensors"] == ["A1", "A2", "A3"]
     rows = list(csv.DictReader(open(out / "monitor.csv")))

@@ -137,6 +137,57 @@ def test_growth_detected_separately_after_the_alarm_cleared(tmp_path):
                                                          ("detected", 400.0)]
 
 
+def _e_ratio(t):
+    """A known stiffness-ratio stream: E/E_ref held over 10 s blocks, +-2 % over 1500 s."""
+    return 1.0 + 0.02 * np.sin(2 * np.pi * (np.floor(t / 10.0) * 10.0) / 1500.0)
+
+
+def test_truth_frequencies_follow_temperature_through_the_e_ratio(tmp_path):
+    """Identified = (state frequency x mean sqrt(E/E_ref) over the window) + BIAS: the score
+    must return exactly BIAS, i.e. a truth that follows temperature as well as damage."""
+    t_state = np.arange(0.0, 3000.0, 1.0)                    # truth_rate 1 Hz
+    idx = np.where(t_state < T_ON, 0, np.where(t_state < T_GROW, 1, 2))
+    r = _e_ratio(t_state)
+    wins = _windows(alarm_at=(), detect_at=None)
+    exp, e_flat = {0: [], 1: [], 2: []}, []
+    for k, w in enumerate(wins):
+        inside = (t_state >= w["t_start"]) & (t_state < w["t_end"])
+        scale = np.mean(np.sqrt(r[inside]))                  # by construction, independently
+        ft = np.array(F0 if w["t_start"] < T_ON else F1 if w["t_start"] < T_GROW else F2)[:3]
+        f = ft * scale + BIAS
+        w["freqs"] = list(f)
+        if not (w["t_start"] < T_ON < w["t_end"] or w["t_start"] < T_GROW < w["t_end"]):
+            for i in range(3):
+                exp[i].append(BIAS[i])
+            e_flat.append(ft[0] * (scale - 1.0) + BIAS[0])   # against the T_ref truth
+    path = outputs_bag(tmp_path / "out", wins, _timeline(),
+                       state=(t_state, idx, 20.0 - 500.0 * (r - 1.0), r))
+    bag = load(path)
+    tl = TruthTimeline.from_bag(bag)
+    assert len(tl.ratio) == len(t_state)
+    sc = score(read_outputs(bag), tl)
+    assert [m.mode for m in sc.modes] == [1, 2, 3]
+    for i, m in enumerate(sc.modes):
+        assert m.found == len(exp[i])
+        assert m.bias_hz == pytest.approx(BIAS[i], abs=1e-12)
+        assert m.rms_hz == pytest.approx(abs(BIAS[i]), abs=1e-12)
+        assert m.max_abs_hz == pytest.approx(abs(BIAS[i]), abs=1e-12)
+    # without the state stream the same outputs carry the temperature effect as error
+    sc0 = score(read_outputs(bag), TruthTimeline(tl.states))
+    assert sc0.modes[0].rms_hz == pytest.approx(np.sqrt(np.mean(np.square(e_flat))), abs=1e-12)
+    assert sc0.modes[0].rms_hz > 1.5 * abs(BIAS[0])
+
+
+def test_window_scale_is_the_mean_sqrt_ratio_or_the_nearest_sample():
+    tl = TruthTimeline.from_dicts([(0.0, truth(F0))],
+                                  e_ratio=(np.array([0.0, 10.0, 20.0]),
+                                           np.array([1.0, 1.21, 0.81])))
+    assert tl.scale_over(0.0, 20.0) == pytest.approx((1.0 + 1.1) / 2)
+    assert tl.scale_over(12.0, 14.0) == pytest.approx(1.1)      # no sample: nearest the middle
+    np.testing.assert_allclose(tl.frequencies_over(15.0, 100.0), np.array(F0) * 0.9)
+    assert TruthTimeline.from_dicts([(0.0, truth(F0))]).scale_over(0.0, 1.0) == 1.0
+
+
 def test_effective_time_key_overrides_the_log_time():
     tl = TruthTimeline.from_dicts([(0.0, truth(F0)),
                                    (5.0, truth(F1, cracks=[30.0], t_effective_s=1000.0))])

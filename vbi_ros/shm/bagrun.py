@@ -18,7 +18,8 @@ from pathlib import Path
 import numpy as np
 
 from vbi_ros.bags.bindings import binding
-from vbi_ros.bags.cdr import encode_string
+from vbi_ros.bags.cdr import encode_string, encoder_for
+from vbi_ros.bags.contract import load_contract
 from vbi_ros.bags.reader import BagData, load
 from vbi_ros.bags.writer import BagWriter
 from vbi_ros.errors import ConfigError
@@ -26,7 +27,7 @@ from vbi_ros.shm.config import MonitorConfig
 from vbi_ros.shm.identify import require_pyoma2
 from vbi_ros.shm.messages import Encoder, topics
 from vbi_ros.shm.pipeline import MonitorPipeline, WindowResult
-from vbi_ros.shm.truth import TRUTH_TOPIC
+from vbi_ros.shm.truth import STATE_TOPIC, TRUTH_TOPIC
 
 #: the contract topic of bridge accelerometers (their kind's binding)
 ACCEL_KEY = binding("accelerometer").topic
@@ -45,6 +46,7 @@ class MonitorRun:
     ground_truth: dict
     skipped: list           # (window index, why)
     tracks: list
+    truth_state: object = None   # the input's /vbi/ground_truth/state Series (T, E/E_ref)
 
 
 def select_sensors(bag: BagData, sensors=None) -> dict:
@@ -127,8 +129,10 @@ def monitor_bag(bag_dir, config: MonitorConfig, sensors=None, temperature_topic:
     gt = bag.topics.get(TRUTH_TOPIC)
     truth_msgs = [] if gt is None else [(int(log), encode_string(text))
                                         for log, text in zip(gt.log_time, gt.messages)]
+    st = bag.topics.get(STATE_TOPIC)
     return MonitorRun(bag.path, list(series), config, results, bag.sim_epoch, truth_msgs,
-                      bag.ground_truth, list(pipe.buffer.skipped), list(pipe.tracks))
+                      bag.ground_truth, list(pipe.buffer.skipped), list(pipe.tracks),
+                      st if st is not None and len(st) else None)
 
 
 CSV_FIELDS = ("window", "t_start_s", "t_end_s", "state", "indicator", "threshold", "dof",
@@ -150,7 +154,9 @@ def write_csv(run: MonitorRun, path) -> None:
 
 
 def write_outputs(run: MonitorRun, out_dir) -> dict:
-    """``OUT/monitor/`` (a bag: the harness topics + the input's ground-truth messages) and
+    """``OUT/monitor/`` (a bag: the harness topics + the input's ground-truth messages and its
+    state stream /vbi/ground_truth/state, so the bag alone scores against a truth that follows
+    temperature) and
     ``OUT/monitor.csv``. Nothing is left behind if writing fails."""
     out = Path(out_dir)
     bag_dir, csv_path = out / "monitor", out / "monitor.csv"
@@ -168,6 +174,13 @@ def write_outputs(run: MonitorRun, out_dir) -> dict:
             tc = writer.add_topic(TRUTH_TOPIC, "std_msgs/msg/String")
             for log, data in run.truth_messages:
                 writer.write(tc, data, log, log)
+        if run.truth_state is not None:
+            st = run.truth_state
+            spec_st = load_contract().topics["ground_truth_state"]
+            sc = writer.add_topic(spec_st.name, spec_st.type)
+            stamp = np.rint(np.asarray(st.stamp, dtype=float) * 1e9).astype(np.int64)
+            writer.write_merged([(sc, encoder_for(spec_st).encode(
+                stamp, vector=st.fields["vector"]), st.log_time)])
         if run.ground_truth:
             writer.set_ground_truth(run.ground_truth)
         writer.set_custom_data("vbi_ros.monitor", json.dumps(

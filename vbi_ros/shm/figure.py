@@ -15,7 +15,7 @@ from vbi_ros.shm.truth import TruthTimeline
 def score_figure(outputs: Outputs, truth: TruthTimeline, path, title: str = "") -> None:
     """Write a PNG: top, the indicator (log scale) and its threshold over sim time, damage
     onsets (vertical lines) and alarm periods (shaded); bottom, the identified frequencies
-    per window (dots) and the ground-truth frequencies (lines)."""
+    per window (dots) and the ground-truth frequencies (lines, following temperature)."""
     with style():
         save(_draw(outputs, truth, title), path)
 
@@ -61,8 +61,12 @@ def _draw(outputs: Outputs, truth: TruthTimeline, title: str):
     for i, s in enumerate(st):
         a = t0 if not math.isfinite(s.t_from) else max(t0, s.t_from)
         b = st[i + 1].t_from if i + 1 < len(st) else t_max
+        # the truth follows temperature: f_state * sqrt(E/E_ref) at the state samples
+        tt = truth.ratio_t[(truth.ratio_t >= a) & (truth.ratio_t < b)]
+        tt = np.array([a, b]) if len(tt) < 2 else tt
+        scale = np.array([truth.scale_over(t, t) for t in tt])
         for f in s.frequencies_hz[s.frequencies_hz <= top]:
-            ax2.plot([a / div, b / div], [f, f], color=COLORS["cracked"], lw=1.0)
+            ax2.plot(tt / div, f * scale, color=COLORS["cracked"], lw=1.0)
     ax2.set_ylim(0, top)
     ax2.set_ylabel("frequency (Hz)")
     ax2.set_xlabel(f"sim time ({unit})")

@@ -94,12 +94,13 @@ def match_truth(found: np.ndarray, truth: np.ndarray, gate: float) -> np.ndarray
 
 
 def score_frequencies(outputs: Outputs, truth: TruthTimeline, gate: float) -> list[ModeScore]:
-    """Per truth mode, the tracking error over windows not straddling a truth change."""
+    """Per truth mode, the tracking error over windows not straddling a truth change; the
+    truth of a window follows temperature (:meth:`TruthTimeline.frequencies_over`)."""
     rows = []            # (truth (n,), matched (n,))
     for rec in outputs.modes:
         if truth.change_in(rec.t_start, rec.t_end):
             continue
-        ft = truth.at(rec.t_start).frequencies_hz
+        ft = truth.frequencies_over(rec.t_start, rec.t_end)
         rows.append((ft, match_truth(rec.frequencies, ft, gate)))
     if not rows:
         return []
