@@ -149,3 +149,32 @@ def test_node_bad_input_is_one_line_exit_2():
     assert run.returncode == 2
     (line,) = run.stderr.strip().splitlines()
     assert line.startswith("monitor_node: error: window_s -5 must be > 0 s")
+
+
+def test_diagnostics_are_not_repeated_while_sim_time_stands_still():
+    """Before the sim starts (no /clock, sim time 0) the same report with the same stamp
+    would be logged twice at one sim time by a recorder: it is sent once, then again only
+    when it changes."""
+    pytest.importorskip("pyoma2")
+    from rclpy.parameter import Parameter
+
+    from vbi_ros.ros.monitor_node import MonitorNode
+    ctx = rclpy.context.Context()
+    rclpy.init(context=ctx, domain_id=60 + os.getpid() % 100)
+    try:
+        node = MonitorNode(context=ctx, parameter_overrides=[
+            Parameter("use_sim_time", Parameter.Type.BOOL, True)])
+        sent = []
+        node.diag_pub.publish = sent.append
+        for _ in range(3):
+            node._diagnostics()
+        assert len(sent) == 1
+        assert sent[0].status[0].message == "waiting for accelerometer samples"
+        node.results = 1                      # the report changes: sent again
+        node._diagnostics()
+        node._diagnostics()
+        assert len(sent) == 2
+        node.close()
+        node.destroy_node()
+    finally:
+        rclpy.shutdown(context=ctx)

@@ -96,6 +96,7 @@ class MonitorNode(Node):
         self.results = 0
         self.last = None
         self.failed: Exception | None = None
+        self._last_diag = None
         self.enc = None
         # identification takes ~1 s a window: it runs on one worker thread, in order, so the
         # executor keeps taking samples off the DDS queues meanwhile
@@ -255,6 +256,14 @@ class MonitorNode(Node):
         st.values = [KeyValue(key=k, value=v) for k, v in vals.items()]
         msg = DiagnosticArray(status=[st])
         msg.header.stamp = self.get_clock().now().to_msg()
+        # with sim time standing still (before the sim starts, after it ends) the same
+        # report would go out again with the same stamp: a recorder logging at sim time
+        # would then hold a doubled message, which bag readers reject; send it once
+        key = (msg.header.stamp.sec, msg.header.stamp.nanosec, st.level, st.message,
+               tuple(vals.items()))
+        if key == self._last_diag:
+            return
+        self._last_diag = key
         self.diag_pub.publish(msg)
 
 
