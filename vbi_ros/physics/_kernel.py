@@ -49,13 +49,6 @@ def _njit(f: _F) -> _F:
     return _nb.njit(cache=True, nogil=True, fastmath=False)(f)
 
 
-def _inline(f: _F) -> _F:
-    # a step of run_steps: inlined into it by numba (no call, one compiled unit)
-    if _nb is None:
-        return f
-    return _nb.njit(cache=True, nogil=True, fastmath=False, inline="always")(f)
-
-
 @_njit
 def piecewise_shapes(breaks: np.ndarray, c0: np.ndarray, c1: np.ndarray, c2: np.ndarray,
                      x: np.ndarray, out: np.ndarray, wsel: np.ndarray, nd: int) -> None:
@@ -292,20 +285,81 @@ class Rows(NamedTuple):
     F: np.ndarray
 
 
-@_inline
-def _point_coefficients(veh: VehicleTable, wact: np.ndarray, vact: np.ndarray, cc: float,
-                        ck: float, pact: np.ndarray, sw: np.ndarray, tw: np.ndarray,
-                        C0: np.ndarray, C1: np.ndarray, C2: np.ndarray) -> None:
-    """Per-wheel coefficients for the fixed activity of a call, summed per point: the rank-1
-    term of point p is phi_p x_p^T with x_p = sum_q C0[p, q] phi_q + C1[p, q] phi'_q + C2[p]
-    phi''_p (C0, C1, C2 zero on entry); ``sw``/``tw`` per wheel; ``pact`` point activity."""
-    wveh, wpt, H = veh.wveh, veh.wpt, veh.H
-    nw = wveh.shape[0]
-    for p in range(veh.pveh.shape[0]):
-        pact[p] = vact[veh.pveh[p]]
+@_njit
+def _run_steps_flat(k0: int, k1: int, i0: int, P: np.ndarray, R: np.ndarray, onp: np.ndarray,
+                    Fx: np.ndarray, wact: np.ndarray, vact: np.ndarray, nder: int, dt: float,
+                    h1: float, h2: float, cc: float, ck: float, c_b: np.ndarray, k_b: np.ndarray,
+                    Dinv: np.ndarray, wveh: np.ndarray, wpt: np.ndarray, pveh: np.ndarray,
+                    wv: np.ndarray, wk: np.ndarray, wc: np.ndarray, wm: np.ndarray,
+                    wf0: np.ndarray, Lw: np.ndarray, off: np.ndarray, wsl: np.ndarray,
+                    blk: np.ndarray, ag: np.ndarray, AiC: np.ndarray, AiK: np.ndarray,
+                    AiL: np.ndarray, lg: np.ndarray, LC: np.ndarray, LK: np.ndarray,
+                    H: np.ndarray, q: np.ndarray, qd: np.ndarray, qdd: np.ndarray, y: np.ndarray,
+                    yd: np.ndarray, ydd: np.ndarray, F: np.ndarray, Q: np.ndarray, QD: np.ndarray,
+                    QDD: np.ndarray, Y: np.ndarray, YD: np.ndarray, YDD: np.ndarray,
+                    FF: np.ndarray, path: int = 0) -> int:
+    """:func:`run_steps` on the fields of its tables (same names as the table fields), as one
+    loop. The step is written out in one function on purpose: numba's inlined step helpers
+    (``inline="always"``) made B2's core ~8-10 % slower in CPU time with the same bits, and
+    called (not inlined) helpers slower still (docs/performance.md, "Kernel tables")."""
+    hasF = Fx.shape[0] > 0
+    slope = nder >= 2
+    curv = nder >= 3
+    n = q.shape[0]
+    N = y.shape[0]
+    nw = wv.shape[0]
+    npt = pveh.shape[0]
+    nveh = off.shape[0] - 1
+    dq = np.empty(n)
+    vq = np.empty(n)
+    yb = np.empty(n)
+    rq = np.empty(n)
+    aq = np.empty(n)
+    dy = np.empty(N)
+    vy = np.empty(N)
+    ay = np.empty(N)
+    Ft = np.empty(nw)
+    S = np.empty(nw)
+    wl = np.empty(nw)
+    sw = np.empty(nw)
+    tw = np.empty(nw)
+    gw = np.empty(nw)
+    g0 = np.zeros(npt)      # point: phi.dq, phi'.dq, phi''.dq, phi.vq, phi'.vq
+    g1 = np.zeros(npt)
+    g2 = np.zeros(npt)
+    v0 = np.zeros(npt)
+    v1 = np.zeros(npt)
+    s0 = np.zeros(npt)      # point: phi.aq, phi'.aq, phi''.aq
+    s1 = np.zeros(npt)
+    s2 = np.zeros(npt)
+    fp = np.empty(npt)
+    pact = np.empty(npt)
+    idx = np.empty(npt, np.int64)
+    vlo = np.empty(npt, np.int64)   # on-deck points of the same vehicle: idx[vlo[a]:vhi[a]]
+    vhi = np.empty(npt, np.int64)
+    mm = max(npt, n)
+    U = np.empty((npt, n))
+    X = np.empty((npt, n))
+    e0 = np.empty(npt)
+    e1 = np.empty(npt)
+    e2 = np.empty(npt)
+    K0 = np.empty((npt, npt))
+    K1 = np.empty((npt, npt))
+    K2 = np.empty((npt, npt))
+    M = np.empty((mm, mm))
+    piv = np.empty(mm, np.int64)
+    c = np.empty(mm)
+    # per-wheel coefficients (activity is fixed over the call), summed per point:
+    # the rank-1 term of point p is phi_p x_p^T with
+    # x_p = sum_q C0[p, q] phi_q + C1[p, q] phi'_q + C2[p] phi''_p
+    C0 = np.zeros((npt, npt))
+    C1 = np.zeros((npt, npt))
+    C2 = np.zeros(npt)
+    for p in range(npt):
+        pact[p] = vact[pveh[p]]
     for j in range(nw):
         a = wact[j]
-        kw, cw, mw, v = veh.wk[j] * a, veh.wc[j] * a, veh.wm[j] * a, veh.wv[j]
+        kw, cw, mw, v = wk[j] * a, wc[j] * a, wm[j] * a, wv[j]
         sw[j] = cc * cw + ck * kw
         tw[j] = ck * cw * v
         p = wpt[j]
@@ -320,408 +374,306 @@ def _point_coefficients(veh: VehicleTable, wact: np.ndarray, vact: np.ndarray, c
             if h != 0.0 and wveh[jj] == wveh[j]:
                 C0[wpt[j], wpt[jj]] -= sw[j] * h * sw[jj]
                 C1[wpt[j], wpt[jj]] -= sw[j] * h * tw[jj]
-
-
-@_inline
-def _free_vibration(k0: int, k1: int, i0: int, nk: Newmark, modal: ModalTable, st: State,
-                    rows: Rows, Fx: np.ndarray) -> None:
-    """Rows ``k0 .. k1-1`` with no vehicle active: the modes under the external force ``Fx``
-    only (free vibration when it is empty), vehicles frozen (the general step with every
-    load term zero: the same operations on what is left, the same bits)."""
-    hasF = Fx.shape[0] > 0
-    dt, h1, h2, cc, ck = nk
-    c_b, k_b, Dinv = modal
-    q, qd, qdd, y, yd, ydd, F = st
-    Q, QD, QDD, Y, YD, YDD, FF = rows
-    n, N, nw = q.shape[0], y.shape[0], F.shape[0]
+    if nveh == 0 or vact.max() == 0.0:
+        # no vehicle active: free vibration of the modes, vehicles frozen (the general step
+        # with every load term zero: the same operations on what is left, the same bits)
+        for k in range(k0, k1):
+            r = i0 + k - k0
+            for i in range(n):
+                d = q[i] + dt * qd[i] + h1 * qdd[i]
+                v = qd[i] + h2 * qdd[i]
+                if hasF:
+                    a = Dinv[i] * (-(c_b[i] * v + k_b[i] * d) + Fx[k, i])
+                else:
+                    a = Dinv[i] * -(c_b[i] * v + k_b[i] * d)
+                q[i] = d + ck * a
+                qd[i] = v + cc * a
+                qdd[i] = a
+                Q[r, i] = q[i]
+                QD[r, i] = qd[i]
+                QDD[r, i] = a
+            for i in range(N):
+                y[i] = (y[i] + dt * yd[i] + h1 * ydd[i]) + ck * 0.0
+                yd[i] = (yd[i] + h2 * ydd[i]) + cc * 0.0
+                ydd[i] = 0.0
+                Y[r, i] = y[i]
+                YD[r, i] = yd[i]
+                YDD[r, i] = 0.0
+            for j in range(nw):
+                F[j] = 0.0
+                FF[r, j] = 0.0
+        return -1
     for k in range(k0, k1):
+        # ---- geometry only: points on the deck, Woodbury matrix and its factors ----
+        m = 0
+        for p in range(npt):
+            if onp[k, p] and pact[p] != 0.0:
+                idx[m] = p
+                m += 1
+        a = 0
+        while a < m:    # points are numbered vehicle by vehicle
+            b = a
+            while b < m and pveh[idx[b]] == pveh[idx[a]]:
+                b += 1
+            for t in range(a, b):
+                vlo[t] = a
+                vhi[t] = b
+            a = b
+        # Woodbury or the n x n matrix, whichever is cheaper (or as ``path`` forces)
+        wood = m > 0 and (path == 1 or path == 0 and woodbury_cheaper(m, n, nder))
+        if wood:
+            for a in range(m):
+                p = idx[a]
+                for i in range(n):
+                    U[a, i] = Dinv[i] * P[k, 0, p, i]
+            for a in range(m):
+                p = idx[a]
+                for b in range(m):
+                    t0 = t1 = t2 = 0.0
+                    if b >= a:      # K0 = phi D^-1 phi^T is symmetric
+                        for i in range(n):
+                            t0 += P[k, 0, p, i] * U[b, i]
+                        K0[a, b] = t0
+                        K0[b, a] = t0
+                    if slope:
+                        for i in range(n):
+                            t1 += P[k, 1, p, i] * U[b, i]
+                    if curv:
+                        for i in range(n):
+                            t2 += P[k, 2, p, i] * U[b, i]
+                    K1[a, b], K2[a, b] = t1, t2
+            for a in range(m):
+                pa = idx[a]
+                for b in range(m):
+                    s = C2[pa] * K2[a, b] if curv else 0.0
+                    for bb in range(vlo[a], vhi[a]):
+                        s += C0[pa, idx[bb]] * K0[bb, b] + C1[pa, idx[bb]] * K1[bb, b]
+                    M[a, b] = s + (1.0 if a == b else 0.0)
+            if not _lu_factor(M, piv, m):
+                return k
+        # ---- predictor and the parts that need only the predicted state ----
+        for i in range(n):
+            dq[i] = q[i] + dt * qd[i] + h1 * qdd[i]
+            vq[i] = qd[i] + h2 * qdd[i]
+            rq[i] = -(c_b[i] * vq[i] + k_b[i] * dq[i])
+            if hasF:
+                rq[i] += Fx[k, i]
+            yb[i] = Dinv[i] * rq[i]
+        for i in range(N):
+            dy[i] = y[i] + dt * yd[i] + h1 * ydd[i]
+            vy[i] = yd[i] + h2 * ydd[i]
+        for iv in range(nveh):
+            o, nd, b0 = off[iv], off[iv + 1] - off[iv], blk[iv]
+            for d in range(nd):
+                s = ag[o + d]
+                if vact[iv] == 0.0:
+                    ay[o + d] = 0.0
+                    continue
+                for e in range(nd):
+                    s -= AiC[b0 + d * nd + e] * vy[o + e] + AiK[b0 + d * nd + e] * dy[o + e]
+                ay[o + d] = s
+        for j in range(nw):
+            iv = wveh[j]
+            o = off[iv]
+            s = lg[j]
+            for d in range(off[iv + 1] - o):
+                s -= LC[j, d] * vy[o + d] + LK[j, d] * dy[o + d]
+            wl[j] = s
+        for a in range(m):
+            p = idx[a]
+            t0 = t1 = t2 = u0 = u1 = 0.0
+            for i in range(n):
+                t0 += P[k, 0, p, i] * dq[i]
+                u0 += P[k, 0, p, i] * vq[i]
+            if slope:
+                for i in range(n):
+                    t1 += P[k, 1, p, i] * dq[i]
+            g0[p], g1[p], v0[p] = t0, t1, u0
+            if curv:
+                for i in range(n):
+                    t2 += P[k, 2, p, i] * dq[i]
+                    u1 += P[k, 1, p, i] * vq[i]
+                g2[p], v1[p] = t2, u1
+            if wood:
+                t0 = t1 = t2 = 0.0
+                for i in range(n):
+                    t0 += P[k, 0, p, i] * yb[i]
+                if slope:
+                    for i in range(n):
+                        t1 += P[k, 1, p, i] * yb[i]
+                if curv:
+                    for i in range(n):
+                        t2 += P[k, 2, p, i] * yb[i]
+                e0[a], e1[a], e2[a] = t0, t1, t2
+        # ---- tyre forces and the point loads ----
+        for j in range(nw):
+            if wact[j] == 0.0:
+                S[j] = 0.0
+                Ft[j] = 0.0
+                continue
+            v = wv[j]
+            p = wpt[j]
+            if onp[k, p]:
+                u = g0[p] + R[0, k, j]
+                ud = v0[p] + v * (g1[p] + R[1, k, j])
+            else:
+                u = R[0, k, j]
+                ud = v * R[1, k, j]
+            iv = wveh[j]
+            o = off[iv]
+            Ld = 0.0
+            Lv = 0.0
+            for d in range(off[iv + 1] - o):
+                Ld += Lw[j, d] * dy[o + d]
+                Lv += Lw[j, d] * vy[o + d]
+            S[j] = wk[j] * (u - Ld) + wc[j] * (ud - Lv)
+            Ft[j] = wf0[j] + S[j]
+            if curv:
+                if onp[k, p]:
+                    Ft[j] += wm[j] * (2.0 * v * v1[p] + v * v * (g2[p] + R[2, k, j]))
+                else:
+                    Ft[j] += wm[j] * v * v * R[2, k, j]
+        # the load of point p on the deck: its tyre forces less the part carried by the
+        # eliminated vehicle DOFs at zero deck acceleration (L_j . A^-1 (residual))
+        for p in range(npt):
+            fp[p] = 0.0
+        for j in range(nw):
+            if wact[j] == 0.0:
+                continue
+            s = wl[j]
+            for jj in range(wsl[wveh[j]], wsl[wveh[j] + 1]):
+                s += H[j, jj] * S[jj]
+            fp[wpt[j]] += Ft[j] - sw[j] * s
+        # ---- modal accelerations: (D + sum_p phi_p x_p^T) aq = rq - sum_p phi_p fp ----
+        if m == 0:
+            for i in range(n):
+                aq[i] = yb[i]
+        elif wood:
+            # with y0 = D^-1 (rq - sum phi fp): e = phi . y0, then Woodbury
+            for a in range(m):
+                t0, t1, t2 = e0[a], e1[a], e2[a]
+                for b in range(m):
+                    f = fp[idx[b]]
+                    t0 -= K0[a, b] * f
+                    t1 -= K1[a, b] * f
+                    t2 -= K2[a, b] * f
+                e0[a], e1[a], e2[a] = t0, t1, t2
+            for a in range(m):
+                pa = idx[a]
+                s = C2[pa] * e2[a] if curv else 0.0
+                for bb in range(vlo[a], vhi[a]):
+                    s += C0[pa, idx[bb]] * e0[bb] + C1[pa, idx[bb]] * e1[bb]
+                c[a] = s
+            _lu_subst(M, piv, c, m)
+            for i in range(n):
+                s = yb[i]
+                for a in range(m):
+                    s -= U[a, i] * (fp[idx[a]] + c[a])
+                aq[i] = s
+            for a in range(m):
+                p = idx[a]
+                t0, t1, t2 = e0[a], e1[a], e2[a]
+                for b in range(m):
+                    t0 -= K0[a, b] * c[b]
+                    t1 -= K1[a, b] * c[b]
+                    t2 -= K2[a, b] * c[b]
+                s0[p], s1[p], s2[p] = t0, t1, t2
+        else:
+            # more points than modes: form the n x n matrix D + Phi X^T
+            for i in range(n):
+                s = rq[i]
+                for a in range(m):
+                    s -= P[k, 0, idx[a], i] * fp[idx[a]]
+                c[i] = s
+            for a in range(m):
+                pa = idx[a]
+                for i in range(n):
+                    s = C2[pa] * P[k, 2, pa, i] if curv else 0.0
+                    for bb in range(vlo[a], vhi[a]):
+                        pb = idx[bb]
+                        s += C0[pa, pb] * P[k, 0, pb, i]
+                        if slope:
+                            s += C1[pa, pb] * P[k, 1, pb, i]
+                    X[a, i] = s
+            for i in range(n):
+                for r in range(n):
+                    M[i, r] = 0.0
+                M[i, i] = 1.0 / Dinv[i]
+            for a in range(m):
+                p = idx[a]
+                for i in range(n):
+                    f = P[k, 0, p, i]
+                    if f != 0.0:
+                        for r in range(n):
+                            M[i, r] += f * X[a, r]
+            if not _lu_factor(M, piv, n):
+                return k
+            _lu_subst(M, piv, c, n)
+            for i in range(n):
+                aq[i] = c[i]
+            for a in range(m):
+                p = idx[a]
+                t0 = t1 = t2 = 0.0
+                for i in range(n):
+                    t0 += P[k, 0, p, i] * aq[i]
+                if slope:
+                    for i in range(n):
+                        t1 += P[k, 1, p, i] * aq[i]
+                if curv:
+                    for i in range(n):
+                        t2 += P[k, 2, p, i] * aq[i]
+                s0[p], s1[p], s2[p] = t0, t1, t2
+        # ---- vehicle accelerations: ay = A^-1 (residual + sum_j L_j (S_j + g_j)) ----
+        for j in range(nw):
+            p = wpt[j]
+            gw[j] = S[j]
+            if onp[k, p] and wact[j] != 0.0:
+                gw[j] += sw[j] * s0[p] + tw[j] * s1[p]
+        for iv in range(nveh):
+            if vact[iv] == 0.0:
+                continue
+            o, nd = off[iv], off[iv + 1] - off[iv]
+            for j in range(wsl[iv], wsl[iv + 1]):
+                f = gw[j]
+                for d in range(nd):
+                    ay[o + d] += AiL[j, d] * f
+        # ---- contact forces at the new state (linear in the accelerations) ----
+        for j in range(nw):
+            if wact[j] == 0.0:
+                F[j] = 0.0
+                continue
+            p = wpt[j]
+            if onp[k, p]:
+                a0, a1, a2 = s0[p], s1[p], s2[p]
+            else:
+                a0 = a1 = a2 = 0.0
+            iv = wveh[j]
+            o = off[iv]
+            La = 0.0
+            for d in range(off[iv + 1] - o):
+                La += Lw[j, d] * ay[o + d]
+            v = wv[j]
+            F[j] = Ft[j] + (wm[j] * (a0 + cc * 2.0 * v * a1 + ck * v * v * a2)
+                            + wk[j] * ck * (a0 - La) + wc[j] * (cc * (a0 - La) + ck * v * a1))
+        # ---- Newmark update and history ----
         r = i0 + k - k0
         for i in range(n):
-            d = q[i] + dt * qd[i] + h1 * qdd[i]
-            v = qd[i] + h2 * qdd[i]
-            if hasF:
-                a = Dinv[i] * (-(c_b[i] * v + k_b[i] * d) + Fx[k, i])
-            else:
-                a = Dinv[i] * -(c_b[i] * v + k_b[i] * d)
-            q[i] = d + ck * a
-            qd[i] = v + cc * a
-            qdd[i] = a
+            q[i] = dq[i] + ck * aq[i]
+            qd[i] = vq[i] + cc * aq[i]
+            qdd[i] = aq[i]
             Q[r, i] = q[i]
             QD[r, i] = qd[i]
-            QDD[r, i] = a
+            QDD[r, i] = qdd[i]
         for i in range(N):
-            y[i] = (y[i] + dt * yd[i] + h1 * ydd[i]) + ck * 0.0
-            yd[i] = (yd[i] + h2 * ydd[i]) + cc * 0.0
-            ydd[i] = 0.0
+            y[i] = dy[i] + ck * ay[i]
+            yd[i] = vy[i] + cc * ay[i]
+            ydd[i] = ay[i]
             Y[r, i] = y[i]
             YD[r, i] = yd[i]
-            YDD[r, i] = 0.0
+            YDD[r, i] = ydd[i]
         for j in range(nw):
-            F[j] = 0.0
-            FF[r, j] = 0.0
-
-
-@_inline
-def _deck_points(onp: np.ndarray, k: int, pact: np.ndarray, pveh: np.ndarray, idx: np.ndarray,
-                 vlo: np.ndarray, vhi: np.ndarray) -> int:
-    """Active points on the deck now (``onp[k]`` (n_points,)) into ``idx[:m]``; on-deck points of
-    the same vehicle are ``idx[vlo[a]:vhi[a]]`` (points are numbered vehicle by vehicle).
-    Returns m."""
-    m = 0
-    for p in range(pveh.shape[0]):
-        if onp[k, p] and pact[p] != 0.0:
-            idx[m] = p
-            m += 1
-    a = 0
-    while a < m:
-        b = a
-        while b < m and pveh[idx[b]] == pveh[idx[a]]:
-            b += 1
-        for t in range(a, b):
-            vlo[t] = a
-            vhi[t] = b
-        a = b
-    return m
-
-
-@_inline
-def _woodbury_factor(P: np.ndarray, k: int, idx: np.ndarray, m: int, slope: bool, curv: bool,
-                     Dinv: np.ndarray, C0: np.ndarray, C1: np.ndarray, C2: np.ndarray,
-                     vlo: np.ndarray, vhi: np.ndarray, U: np.ndarray, K0: np.ndarray,
-                     K1: np.ndarray, K2: np.ndarray, M: np.ndarray, piv: np.ndarray) -> bool:
-    """The Woodbury system of the points on the deck (``P[k]`` (nder, n_points, n): this row's
-    mode values): ``U = D^-1 phi``, ``K_d = phi^(d) D^-1 phi^T`` and the LU factors of ``M = I
-    + X D^-1 phi^T`` (m x m); False if singular."""
-    n = Dinv.shape[0]
-    for a in range(m):
-        p = idx[a]
-        for i in range(n):
-            U[a, i] = Dinv[i] * P[k, 0, p, i]
-    for a in range(m):
-        p = idx[a]
-        for b in range(m):
-            t0 = t1 = t2 = 0.0
-            if b >= a:      # K0 = phi D^-1 phi^T is symmetric
-                for i in range(n):
-                    t0 += P[k, 0, p, i] * U[b, i]
-                K0[a, b] = t0
-                K0[b, a] = t0
-            if slope:
-                for i in range(n):
-                    t1 += P[k, 1, p, i] * U[b, i]
-            if curv:
-                for i in range(n):
-                    t2 += P[k, 2, p, i] * U[b, i]
-            K1[a, b], K2[a, b] = t1, t2
-    for a in range(m):
-        pa = idx[a]
-        for b in range(m):
-            s = C2[pa] * K2[a, b] if curv else 0.0
-            for bb in range(vlo[a], vhi[a]):
-                s += C0[pa, idx[bb]] * K0[bb, b] + C1[pa, idx[bb]] * K1[bb, b]
-            M[a, b] = s + (1.0 if a == b else 0.0)
-    return _lu_factor(M, piv, m)
-
-
-@_inline
-def _predict(nk: Newmark, modal: ModalTable, veh: VehicleTable, vact: np.ndarray, st: State,
-             dq: np.ndarray, vq: np.ndarray, rq: np.ndarray, yb: np.ndarray, dy: np.ndarray,
-             vy: np.ndarray, ay: np.ndarray, wl: np.ndarray, Fx: np.ndarray, k: int) -> None:
-    """Newmark predictor (``dq``, ``vq``, ``dy``, ``vy``), the modal residual ``rq`` (with
-    the external modal force of row ``k`` when ``Fx`` is not empty) and
-    ``yb = D^-1 rq``, each vehicle's acceleration at zero deck load ``ay = A^-1 (g - C vy -
-    K dy)`` and per wheel ``wl = L_j . ay``."""
-    dt, h1, h2, cc, ck = nk
-    c_b, k_b, Dinv = modal
-    q, qd, qdd, y, yd, ydd, F = st
-    off, blk, ag, AiC, AiK = veh.off, veh.blk, veh.ag, veh.AiC, veh.AiK
-    wveh, lg, LC, LK = veh.wveh, veh.lg, veh.LC, veh.LK
-    hasF = Fx.shape[0] > 0
-    for i in range(q.shape[0]):
-        dq[i] = q[i] + dt * qd[i] + h1 * qdd[i]
-        vq[i] = qd[i] + h2 * qdd[i]
-        rq[i] = -(c_b[i] * vq[i] + k_b[i] * dq[i])
-        if hasF:
-            rq[i] += Fx[k, i]
-        yb[i] = Dinv[i] * rq[i]
-    for i in range(y.shape[0]):
-        dy[i] = y[i] + dt * yd[i] + h1 * ydd[i]
-        vy[i] = yd[i] + h2 * ydd[i]
-    for iv in range(off.shape[0] - 1):
-        o, nd, b0 = off[iv], off[iv + 1] - off[iv], blk[iv]
-        for d in range(nd):
-            s = ag[o + d]
-            if vact[iv] == 0.0:
-                ay[o + d] = 0.0
-                continue
-            for e in range(nd):
-                s -= AiC[b0 + d * nd + e] * vy[o + e] + AiK[b0 + d * nd + e] * dy[o + e]
-            ay[o + d] = s
-    for j in range(wveh.shape[0]):
-        iv = wveh[j]
-        o = off[iv]
-        s = lg[j]
-        for d in range(off[iv + 1] - o):
-            s -= LC[j, d] * vy[o + d] + LK[j, d] * dy[o + d]
-        wl[j] = s
-
-
-@_inline
-def _project(P: np.ndarray, k: int, idx: np.ndarray, m: int, slope: bool, curv: bool, wood: bool,
-             dq: np.ndarray, vq: np.ndarray, yb: np.ndarray, g0: np.ndarray, g1: np.ndarray,
-             g2: np.ndarray, v0: np.ndarray, v1: np.ndarray, e0: np.ndarray, e1: np.ndarray,
-             e2: np.ndarray) -> None:
-    """Point projections of the predicted state: ``g_d[p] = phi^(d)_p . dq``, ``v_d[p] =
-    phi^(d)_p . vq`` and, for the Woodbury solve, ``e_d[a] = phi^(d)_p . yb``."""
-    n = dq.shape[0]
-    for a in range(m):
-        p = idx[a]
-        t0 = t1 = t2 = u0 = u1 = 0.0
-        for i in range(n):
-            t0 += P[k, 0, p, i] * dq[i]
-            u0 += P[k, 0, p, i] * vq[i]
-        if slope:
-            for i in range(n):
-                t1 += P[k, 1, p, i] * dq[i]
-        g0[p], g1[p], v0[p] = t0, t1, u0
-        if curv:
-            for i in range(n):
-                t2 += P[k, 2, p, i] * dq[i]
-                u1 += P[k, 1, p, i] * vq[i]
-            g2[p], v1[p] = t2, u1
-        if wood:
-            t0 = t1 = t2 = 0.0
-            for i in range(n):
-                t0 += P[k, 0, p, i] * yb[i]
-            if slope:
-                for i in range(n):
-                    t1 += P[k, 1, p, i] * yb[i]
-            if curv:
-                for i in range(n):
-                    t2 += P[k, 2, p, i] * yb[i]
-            e0[a], e1[a], e2[a] = t0, t1, t2
-
-
-@_inline
-def _tyre_forces(onp: np.ndarray, k: int, R: np.ndarray, veh: VehicleTable, wact: np.ndarray, curv: bool,
-                 g0: np.ndarray, g1: np.ndarray, g2: np.ndarray, v0: np.ndarray, v1: np.ndarray,
-                 dy: np.ndarray, vy: np.ndarray, S: np.ndarray, Ft: np.ndarray) -> None:
-    """Per wheel at the predicted state (``onp[k]`` (n_points,), ``R[:, k]`` (3, nw) this row's road):
-    the tyre spring + damper force ``S`` and the force at zero accelerations ``Ft`` (N)."""
-    wveh, wpt, wv, wk, wc, wm, wf0, Lw, off = (veh.wveh, veh.wpt, veh.wv, veh.wk, veh.wc,
-                                               veh.wm, veh.wf0, veh.Lw, veh.off)
-    for j in range(wveh.shape[0]):
-        if wact[j] == 0.0:
-            S[j] = 0.0
-            Ft[j] = 0.0
-            continue
-        v = wv[j]
-        p = wpt[j]
-        if onp[k, p]:
-            u = g0[p] + R[0, k, j]
-            ud = v0[p] + v * (g1[p] + R[1, k, j])
-        else:
-            u = R[0, k, j]
-            ud = v * R[1, k, j]
-        iv = wveh[j]
-        o = off[iv]
-        Ld = 0.0
-        Lv = 0.0
-        for d in range(off[iv + 1] - o):
-            Ld += Lw[j, d] * dy[o + d]
-            Lv += Lw[j, d] * vy[o + d]
-        S[j] = wk[j] * (u - Ld) + wc[j] * (ud - Lv)
-        Ft[j] = wf0[j] + S[j]
-        if curv:
-            if onp[k, p]:
-                Ft[j] += wm[j] * (2.0 * v * v1[p] + v * v * (g2[p] + R[2, k, j]))
-            else:
-                Ft[j] += wm[j] * v * v * R[2, k, j]
-
-
-@_inline
-def _point_loads(veh: VehicleTable, wact: np.ndarray, wl: np.ndarray, S: np.ndarray,
-                 Ft: np.ndarray, sw: np.ndarray, fp: np.ndarray) -> None:
-    """The load of each point on the deck: its tyre forces less the part carried by the
-    eliminated vehicle DOFs at zero deck acceleration (L_j . A^-1 (residual))."""
-    wveh, wpt, wsl, H = veh.wveh, veh.wpt, veh.wsl, veh.H
-    for p in range(fp.shape[0]):
-        fp[p] = 0.0
-    for j in range(wveh.shape[0]):
-        if wact[j] == 0.0:
-            continue
-        s = wl[j]
-        for jj in range(wsl[wveh[j]], wsl[wveh[j] + 1]):
-            s += H[j, jj] * S[jj]
-        fp[wpt[j]] += Ft[j] - sw[j] * s
-
-
-@_inline
-def _solve_woodbury(m: int, idx: np.ndarray, curv: bool, K0: np.ndarray, K1: np.ndarray,
-                    K2: np.ndarray, e0: np.ndarray, e1: np.ndarray, e2: np.ndarray, fp: np.ndarray,
-                    C0: np.ndarray, C1: np.ndarray, C2: np.ndarray, vlo: np.ndarray,
-                    vhi: np.ndarray, M: np.ndarray, piv: np.ndarray, c: np.ndarray, U: np.ndarray,
-                    yb: np.ndarray, aq: np.ndarray, s0: np.ndarray, s1: np.ndarray,
-                    s2: np.ndarray) -> None:
-    """Modal accelerations ``aq`` by the Woodbury identity with the factors of
-    :func:`_woodbury_factor` (with y0 = D^-1 (rq - sum phi fp): e = phi . y0), and the point
-    projections ``s_d[p] = phi^(d)_p . aq``."""
-    for a in range(m):
-        t0, t1, t2 = e0[a], e1[a], e2[a]
-        for b in range(m):
-            f = fp[idx[b]]
-            t0 -= K0[a, b] * f
-            t1 -= K1[a, b] * f
-            t2 -= K2[a, b] * f
-        e0[a], e1[a], e2[a] = t0, t1, t2
-    for a in range(m):
-        pa = idx[a]
-        s = C2[pa] * e2[a] if curv else 0.0
-        for bb in range(vlo[a], vhi[a]):
-            s += C0[pa, idx[bb]] * e0[bb] + C1[pa, idx[bb]] * e1[bb]
-        c[a] = s
-    _lu_subst(M, piv, c, m)
-    for i in range(aq.shape[0]):
-        s = yb[i]
-        for a in range(m):
-            s -= U[a, i] * (fp[idx[a]] + c[a])
-        aq[i] = s
-    for a in range(m):
-        p = idx[a]
-        t0, t1, t2 = e0[a], e1[a], e2[a]
-        for b in range(m):
-            t0 -= K0[a, b] * c[b]
-            t1 -= K1[a, b] * c[b]
-            t2 -= K2[a, b] * c[b]
-        s0[p], s1[p], s2[p] = t0, t1, t2
-
-
-@_inline
-def _solve_dense(P: np.ndarray, k: int, idx: np.ndarray, m: int, slope: bool, curv: bool,
-                 Dinv: np.ndarray, rq: np.ndarray, fp: np.ndarray, C0: np.ndarray, C1: np.ndarray,
-                 C2: np.ndarray, vlo: np.ndarray, vhi: np.ndarray, X: np.ndarray, M: np.ndarray,
-                 piv: np.ndarray, c: np.ndarray, aq: np.ndarray, s0: np.ndarray, s1: np.ndarray,
-                 s2: np.ndarray) -> bool:
-    """Modal accelerations ``aq`` from the n x n matrix ``D + Phi X^T`` (more points than
-    modes), and the point projections ``s_d[p] = phi^(d)_p . aq``; False if singular."""
-    n = Dinv.shape[0]
-    for i in range(n):
-        s = rq[i]
-        for a in range(m):
-            s -= P[k, 0, idx[a], i] * fp[idx[a]]
-        c[i] = s
-    for a in range(m):
-        pa = idx[a]
-        for i in range(n):
-            s = C2[pa] * P[k, 2, pa, i] if curv else 0.0
-            for bb in range(vlo[a], vhi[a]):
-                pb = idx[bb]
-                s += C0[pa, pb] * P[k, 0, pb, i]
-                if slope:
-                    s += C1[pa, pb] * P[k, 1, pb, i]
-            X[a, i] = s
-    for i in range(n):
-        for r in range(n):
-            M[i, r] = 0.0
-        M[i, i] = 1.0 / Dinv[i]
-    for a in range(m):
-        p = idx[a]
-        for i in range(n):
-            f = P[k, 0, p, i]
-            if f != 0.0:
-                for r in range(n):
-                    M[i, r] += f * X[a, r]
-    if not _lu_factor(M, piv, n):
-        return False
-    _lu_subst(M, piv, c, n)
-    for i in range(n):
-        aq[i] = c[i]
-    for a in range(m):
-        p = idx[a]
-        t0 = t1 = t2 = 0.0
-        for i in range(n):
-            t0 += P[k, 0, p, i] * aq[i]
-        if slope:
-            for i in range(n):
-                t1 += P[k, 1, p, i] * aq[i]
-        if curv:
-            for i in range(n):
-                t2 += P[k, 2, p, i] * aq[i]
-        s0[p], s1[p], s2[p] = t0, t1, t2
-    return True
-
-
-@_inline
-def _vehicle_accelerations(onp: np.ndarray, k: int, veh: VehicleTable, wact: np.ndarray, vact: np.ndarray,
-                           S: np.ndarray, sw: np.ndarray, tw: np.ndarray, s0: np.ndarray,
-                           s1: np.ndarray, gw: np.ndarray, ay: np.ndarray) -> None:
-    """``ay += A^-1 sum_j L_j (S_j + g_j)`` with g_j the tyre terms of the deck's new
-    accelerations (``ay`` holds the zero-load part from :func:`_predict`)."""
-    wpt, off, wsl, AiL = veh.wpt, veh.off, veh.wsl, veh.AiL
-    for j in range(wpt.shape[0]):
-        p = wpt[j]
-        gw[j] = S[j]
-        if onp[k, p] and wact[j] != 0.0:
-            gw[j] += sw[j] * s0[p] + tw[j] * s1[p]
-    for iv in range(off.shape[0] - 1):
-        if vact[iv] == 0.0:
-            continue
-        o, nd = off[iv], off[iv + 1] - off[iv]
-        for j in range(wsl[iv], wsl[iv + 1]):
-            f = gw[j]
-            for d in range(nd):
-                ay[o + d] += AiL[j, d] * f
-
-
-@_inline
-def _contact_forces(onp: np.ndarray, k: int, veh: VehicleTable, wact: np.ndarray, cc: float, ck: float,
-                    s0: np.ndarray, s1: np.ndarray, s2: np.ndarray, Ft: np.ndarray, ay: np.ndarray,
-                    F: np.ndarray) -> None:
-    """Contact forces (N) at the new state: ``Ft`` plus the terms linear in the new
-    accelerations."""
-    wveh, wpt, wv, wk, wc, wm, Lw, off = (veh.wveh, veh.wpt, veh.wv, veh.wk, veh.wc, veh.wm,
-                                          veh.Lw, veh.off)
-    for j in range(wveh.shape[0]):
-        if wact[j] == 0.0:
-            F[j] = 0.0
-            continue
-        p = wpt[j]
-        if onp[k, p]:
-            a0, a1, a2 = s0[p], s1[p], s2[p]
-        else:
-            a0 = a1 = a2 = 0.0
-        iv = wveh[j]
-        o = off[iv]
-        La = 0.0
-        for d in range(off[iv + 1] - o):
-            La += Lw[j, d] * ay[o + d]
-        v = wv[j]
-        F[j] = Ft[j] + (wm[j] * (a0 + cc * 2.0 * v * a1 + ck * v * v * a2)
-                        + wk[j] * ck * (a0 - La) + wc[j] * (cc * (a0 - La) + ck * v * a1))
-
-
-@_inline
-def _correct(r: int, cc: float, ck: float, dq: np.ndarray, vq: np.ndarray, aq: np.ndarray,
-             dy: np.ndarray, vy: np.ndarray, ay: np.ndarray, st: State, rows: Rows) -> None:
-    """Newmark corrector into the state and history row ``r``."""
-    q, qd, qdd, y, yd, ydd, F = st
-    Q, QD, QDD, Y, YD, YDD, FF = rows
-    for i in range(q.shape[0]):
-        q[i] = dq[i] + ck * aq[i]
-        qd[i] = vq[i] + cc * aq[i]
-        qdd[i] = aq[i]
-        Q[r, i] = q[i]
-        QD[r, i] = qd[i]
-        QDD[r, i] = qdd[i]
-    for i in range(y.shape[0]):
-        y[i] = dy[i] + ck * ay[i]
-        yd[i] = vy[i] + cc * ay[i]
-        ydd[i] = ay[i]
-        Y[r, i] = y[i]
-        YD[r, i] = yd[i]
-        YDD[r, i] = ydd[i]
-    for j in range(F.shape[0]):
-        FF[r, j] = F[j]
+            FF[r, j] = F[j]
+    return -1
 
 
 @_njit
@@ -749,90 +701,16 @@ def run_steps(k0: int, k1: int, i0: int, chunk: ChunkTable, wact: np.ndarray, va
     Returns -1 on success, else the chunk row that was singular.
     """
     P, R, onp, Fx = chunk
-    cc, ck = nk.cc, nk.ck
-    Dinv = modal.Dinv
-    slope = nder >= 2
-    curv = nder >= 3
-    n = st.q.shape[0]
-    N = st.y.shape[0]
-    nw = veh.wv.shape[0]
-    npt = veh.pveh.shape[0]
-    nveh = veh.off.shape[0] - 1
-    C0 = np.zeros((npt, npt))
-    C1 = np.zeros((npt, npt))
-    C2 = np.zeros(npt)
-    pact = np.empty(npt)
-    sw = np.empty(nw)
-    tw = np.empty(nw)
-    _point_coefficients(veh, wact, vact, cc, ck, pact, sw, tw, C0, C1, C2)
-    if nveh == 0 or vact.max() == 0.0:
-        _free_vibration(k0, k1, i0, nk, modal, st, rows, Fx)
-        return -1
-    dq = np.empty(n)
-    vq = np.empty(n)
-    yb = np.empty(n)
-    rq = np.empty(n)
-    aq = np.empty(n)
-    dy = np.empty(N)
-    vy = np.empty(N)
-    ay = np.empty(N)
-    Ft = np.empty(nw)
-    S = np.empty(nw)
-    wl = np.empty(nw)
-    gw = np.empty(nw)
-    g0 = np.zeros(npt)      # point: phi.dq, phi'.dq, phi''.dq, phi.vq, phi'.vq
-    g1 = np.zeros(npt)
-    g2 = np.zeros(npt)
-    v0 = np.zeros(npt)
-    v1 = np.zeros(npt)
-    s0 = np.zeros(npt)      # point: phi.aq, phi'.aq, phi''.aq
-    s1 = np.zeros(npt)
-    s2 = np.zeros(npt)
-    fp = np.empty(npt)
-    idx = np.empty(npt, np.int64)
-    vlo = np.empty(npt, np.int64)   # on-deck points of the same vehicle: idx[vlo[a]:vhi[a]]
-    vhi = np.empty(npt, np.int64)
-    mm = max(npt, n)
-    U = np.empty((npt, n))
-    X = np.empty((npt, n))
-    e0 = np.empty(npt)
-    e1 = np.empty(npt)
-    e2 = np.empty(npt)
-    K0 = np.empty((npt, npt))
-    K1 = np.empty((npt, npt))
-    K2 = np.empty((npt, npt))
-    M = np.empty((mm, mm))
-    piv = np.empty(mm, np.int64)
-    c = np.empty(mm)
-    for k in range(k0, k1):
-        # ---- geometry only: points on the deck, Woodbury matrix and its factors ----
-        m = _deck_points(onp, k, pact, veh.pveh, idx, vlo, vhi)
-        # Woodbury or the n x n matrix, whichever is cheaper (or as ``path`` forces)
-        wood = m > 0 and (path == 1 or path == 0 and woodbury_cheaper(m, n, nder))
-        if wood and not _woodbury_factor(P, k, idx, m, slope, curv, Dinv, C0, C1, C2, vlo, vhi,
-                                         U, K0, K1, K2, M, piv):
-            return k
-        # ---- predictor and the parts that need only the predicted state ----
-        _predict(nk, modal, veh, vact, st, dq, vq, rq, yb, dy, vy, ay, wl, Fx, k)
-        _project(P, k, idx, m, slope, curv, wood, dq, vq, yb, g0, g1, g2, v0, v1, e0, e1, e2)
-        # ---- tyre forces and the point loads ----
-        _tyre_forces(onp, k, R, veh, wact, curv, g0, g1, g2, v0, v1, dy, vy, S, Ft)
-        _point_loads(veh, wact, wl, S, Ft, sw, fp)
-        # ---- modal accelerations: (D + sum_p phi_p x_p^T) aq = rq - sum_p phi_p fp ----
-        if m == 0:
-            for i in range(n):
-                aq[i] = yb[i]
-        elif wood:
-            _solve_woodbury(m, idx, curv, K0, K1, K2, e0, e1, e2, fp, C0, C1, C2, vlo, vhi,
-                            M, piv, c, U, yb, aq, s0, s1, s2)
-        elif not _solve_dense(P, k, idx, m, slope, curv, Dinv, rq, fp, C0, C1, C2, vlo, vhi, X,
-                              M, piv, c, aq, s0, s1, s2):
-            return k
-        # ---- vehicle accelerations, contact forces, Newmark update and history ----
-        _vehicle_accelerations(onp, k, veh, wact, vact, S, sw, tw, s0, s1, gw, ay)
-        _contact_forces(onp, k, veh, wact, cc, ck, s0, s1, s2, Ft, ay, st.F)
-        _correct(i0 + k - k0, cc, ck, dq, vq, aq, dy, vy, ay, st, rows)
-    return -1
+    dt, h1, h2, cc, ck = nk
+    c_b, k_b, Dinv = modal
+    (wveh, wpt, pveh, wv, wk, wc, wm, wf0, Lw, off, wsl, blk, ag, AiC, AiK, AiL, lg, LC, LK,
+     H) = veh
+    q, qd, qdd, y, yd, ydd, F = st
+    Q, QD, QDD, Y, YD, YDD, FF = rows
+    return _run_steps_flat(k0, k1, i0, P, R, onp, Fx, wact, vact, nder, dt, h1, h2, cc, ck, c_b,
+                           k_b, Dinv, wveh, wpt, pveh, wv, wk, wc, wm, wf0, Lw, off, wsl, blk,
+                           ag, AiC, AiK, AiL, lg, LC, LK, H, q, qd, qdd, y, yd, ydd, F,
+                           Q, QD, QDD, Y, YD, YDD, FF, path)
 
 
 @_njit
