@@ -188,9 +188,11 @@ class SimNode(Node):
         self._start_logged = False
 
     def log_start(self) -> None:
-        """Log the scenario's warnings and what runs, once. Called after the first messages
-        are out (or before waiting for subscribers): rclpy's first log call in a process
-        costs ~0.1 s (it maps every loaded module to its file to name the caller)."""
+        """Log the scenario's warnings and what runs, once, before the first messages:
+        rclpy's first log call in a process costs ~0.1-0.3 s (it maps every loaded module to
+        its file to name the caller); made after the first /clock it stalled sim time that
+        long and the pacer then caught up in a burst (a subscriber's sim-time timer skipped
+        periods)."""
         if self._start_logged:
             return
         self._start_logged = True
@@ -261,7 +263,6 @@ class SimNode(Node):
                 self.published[topic] += n
         for _, gt in self.sim.ground_truth_changes():   # a damage change took effect
             self._publish_ground_truth(gt)
-        self.log_start()
         if self.sim.done:
             self._on_run_done()
 
@@ -413,8 +414,7 @@ def _run(node: SimNode, stopped) -> int:
     from rclpy.executors import SingleThreadedExecutor
     executor = SingleThreadedExecutor()
     executor.add_node(node)
-    if node.wait_for_subscribers > 0 or node.pacer.paused:
-        node.log_start()
+    node.log_start()
     if node.wait_for_subscribers > 0:
         deadline = time.monotonic() + node.wait_timeout
         while not stopped() and not node.subscribers_ready():

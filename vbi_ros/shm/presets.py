@@ -18,6 +18,8 @@ from vbi_ros.bags.contract import load_contract
 from vbi_ros.errors import ConfigError
 from vbi_ros.shm.config import MonitorConfig
 
+__all__ = ["GENERIC", "PRESETS", "TRAINING_SHARE", "MonitorSetup", "monitor_setup", "onset_of"]
+
 #: settings per preset name (MonitorConfig fields; the rest are its defaults)
 PRESETS: dict[str, dict] = {
     # 1 h, crack at 1200 s: training 120 + 29 x 30 = 990 s, 7 intact monitored windows
