@@ -65,7 +65,7 @@ def test_the_models_raise_input_error_for_bad_input(make):
 
 #: the raises of a ValueError that stay one: internal invariants and local control flow
 INTERNAL_VALUE_ERRORS = {("environment.py", "scale_beam: unknown piece kind"),
-                         ("environment.py", None)}   # bare `raise ValueError`, caught there
+                         ("_numeric.py", None)}   # bare `raise ValueError`, caught there (read_csv_pairs)
 
 
 def test_physics_raises_the_projects_error_for_bad_input():

@@ -60,6 +60,7 @@ import numpy as np
 
 from vbi_ros.errors import InputError
 from vbi_ros.physics._numeric import finite as _finite
+from vbi_ros.physics._numeric import read_csv_pairs
 from vbi_ros.physics.beam import Beam, HaunchPiece, Piece, Support, TabulatedPiece, UniformPiece
 from vbi_ros.physics.modal_basis import ModalBasis
 
@@ -352,25 +353,7 @@ def load_temperature_csv(path, max_gap: float = 3600.0) -> TemperatureTable:
     Raises:
         ValueError: unreadable file or rows (naming the file), or a table that fails validation.
     """
-    try:
-        with open(path, encoding="utf-8") as fh:
-            lines = [ln.split("#", 1)[0].strip() for ln in fh]
-    except OSError as e:
-        raise InputError(f"temperature CSV {path}: cannot read it ({e.strerror})") from None
-    rows = []
-    for n, ln in enumerate(lines, 1):
-        if not ln:
-            continue
-        parts = [p.strip() for p in ln.split(",")]
-        try:
-            if len(parts) != 2:
-                raise ValueError
-            rows.append((float(parts[0]), float(parts[1])))
-        except ValueError:
-            if not rows and n == next(i for i, x in enumerate(lines, 1) if x):
-                continue      # header line
-            raise InputError(f"temperature CSV {path}: line {n} is not 'time_s, temperature_C': "
-                             f"{ln!r}") from None
+    rows = read_csv_pairs(path, "temperature CSV", "time_s, temperature_C")
     if len(rows) < 2:
         raise InputError(f"temperature CSV {path}: needs at least 2 rows of time_s, temperature_C")
     try:

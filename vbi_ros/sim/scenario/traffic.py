@@ -3,11 +3,11 @@ templates with parameter distributions (physics: :mod:`vbi_ros.physics.traffic`;
 docs/monitoring.md). Each model's ``physics()`` builds (and so checks) its physics object."""
 from __future__ import annotations
 
-from pathlib import Path
 from typing import Annotated, Literal, Union
 
 from pydantic import Field, model_validator
 
+from vbi_ros.physics._numeric import read_csv_pairs
 from vbi_ros.sim.scenario.fields import Float, NonNegFloat, PosFloat, _Model
 
 Name = Annotated[str, Field(pattern=r"^[A-Za-z][A-Za-z0-9_]*$", max_length=64)]
@@ -150,27 +150,9 @@ def read_rate_csv(path: str) -> tuple:
     """``(hour, rate)`` rows of a CSV (``#`` comments, an optional header line).
 
     Raises:
-        ValueError: unreadable file or a row that is not two numbers (one line).
+        ValueError: unreadable file or a row that is not two numbers (one line; an InputError).
     """
-    try:
-        lines = [ln.split("#", 1)[0].strip() for ln in
-                 Path(path).read_text(encoding="utf-8").splitlines()]
-    except OSError as e:
-        raise ValueError(f"rate CSV {path}: cannot read it ({e.strerror})") from None
-    rows = []
-    for n, ln in enumerate(lines, 1):
-        if not ln:
-            continue
-        parts = [p.strip() for p in ln.split(",")]
-        try:
-            if len(parts) != 2:
-                raise ValueError
-            rows.append((float(parts[0]), float(parts[1])))
-        except ValueError:
-            if not rows and all(not x for x in lines[:n - 1]):
-                continue                       # header line
-            raise ValueError(f"rate CSV {path}: line {n} is not 'hour, vehicles_per_hour': "
-                             f"{ln!r}") from None
+    rows = read_csv_pairs(path, "rate CSV", "hour, vehicles_per_hour")
     if not rows:
         raise ValueError(f"rate CSV {path}: no rows of hour, vehicles_per_hour")
     return tuple(rows)
