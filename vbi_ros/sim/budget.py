@@ -16,7 +16,6 @@ import sys
 from dataclasses import dataclass, replace
 
 from vbi_ros.errors import ConfigError
-from vbi_ros.sim import kinds
 
 GiB = 1024 ** 3
 
@@ -156,6 +155,7 @@ def estimate(scn) -> Estimate:
     row = 1 + n + 3 * len(xs) + 3 * dofs + 2 * wheels + 2 * len(scn.vehicles) \
         + sum(min(1.0, s.rate * dt) * 8 for s in scn.sensors)
     npz = steps * row * 8.0
+    from vbi_ros.sim import kinds  # here: the kinds load numpy, which `--help` never needs
     bag = 0.0
     for s in scn.sensors:
         bag += steps * min(1.0, s.rate * dt) * kinds.kind(s.type).message_bytes

@@ -19,11 +19,18 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import Any, Callable
+from typing import TYPE_CHECKING, Any, Callable
 
 import numpy as np
 
-from vbi_ros.sim.sensors import SignalChain
+if TYPE_CHECKING:   # imported where a chain is built: the signal module loads numba, which
+    from vbi_ros.sim.sensors import SignalChain  # `--help` and the budget never need
+
+
+def _signal_chain(*args, **kwargs) -> SignalChain:
+    from vbi_ros.sim.sensors import SignalChain
+    return SignalChain(*args, **kwargs)
+
 
 BRIDGE = "bridge"
 VEHICLE = "vehicle"
@@ -137,7 +144,7 @@ def _adc(spec) -> dict:
 
 def _chain(site: Site, spec, dims: int = 1) -> SignalChain:
     """The usual chain: anti-alias filter (unless off), bias, noise, ADC on every channel."""
-    return SignalChain(site.solver_rate, spec.rate, dims, bias=spec.bias,
+    return _signal_chain(site.solver_rate, spec.rate, dims, bias=spec.bias,
                        antialias=spec.anti_alias, seed=site.seed, **_noise(spec), **_adc(spec))
 
 
@@ -210,7 +217,7 @@ def _sample_body(site: Site, spec) -> Sampling:
     # noise, bias and ADC on a_z only; the rates go through the anti-alias filter alone
     return Sampling(evaluate, ("a_z", "roll_rate", "pitch_rate"),
                     (_chain(site, spec),
-                     SignalChain(site.solver_rate, spec.rate, 2, antialias=spec.anti_alias,
+                     _signal_chain(site.solver_rate, spec.rate, 2, antialias=spec.anti_alias,
                                  seed=site.seed)))
 
 
@@ -259,7 +266,7 @@ def _sample_odometry(site: Site, spec) -> Sampling:
     rms = 0.0 if spec.noise is None else float(spec.noise.rms_at(spec.rate))
     n = len(ODOM_CHANNELS)
     return Sampling(evaluate, ODOM_CHANNELS,
-                    (SignalChain(site.solver_rate, spec.rate, n, noise_rms=[rms] * 3 + [0.0] * 7,
+                    (_signal_chain(site.solver_rate, spec.rate, n, noise_rms=[rms] * 3 + [0.0] * 7,
                                  bias=[spec.bias] * 3 + [0.0] * 7, antialias=False,
                                  seed=site.seed),))
 

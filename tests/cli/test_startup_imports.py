@@ -1,0 +1,34 @@
+"""What `vbi-ros --help` and `vbi-ros scenario list` import (issue 17: <= 0.3 s each).
+
+numpy costs ~0.13 s and numba ~0.5 s of a cold start on the test machine: neither is needed to
+print help or the preset names, and a module-level import in the wrong place (the sensor-kind
+registry pulling in the signal chains and numba through the budget) once made `--help` take
+0.9 s. Each command runs in a fresh interpreter and reports the heavy modules it loaded.
+"""
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+
+import pytest
+
+HEAVY = ("numpy", "numba", "scipy", "pydantic", "rclpy", "yaml", "matplotlib")
+
+PROBE = """
+import contextlib, io, json, sys
+from vbi_ros.cli.main import main
+with contextlib.redirect_stdout(io.StringIO()):
+    try:
+        main({argv!r})
+    except SystemExit:
+        pass
+print(json.dumps(sorted({{m.split('.')[0] for m in sys.modules}} & set({heavy!r}))))
+"""
+
+
+@pytest.mark.parametrize("argv", [["--help"], ["scenario", "list"]], ids=" ".join)
+def test_light_commands_import_no_numerical_stack(argv):
+    out = subprocess.run([sys.executable, "-c", PROBE.format(argv=argv, heavy=HEAVY)],
+                         capture_output=True, text=True, check=True).stdout
+    assert json.loads(out.strip().splitlines()[-1]) == []
