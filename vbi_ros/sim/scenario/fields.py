@@ -35,4 +35,4 @@ def _scalar_or_list(v: Any) -> str:
 
 class _Model(BaseModel):
     model_config = ConfigDict(extra="forbid", allow_inf_nan=False, populate_by_name=True,
-                              use_attribute_docstrings=False)
+                              use_attribute_docstrings=False, defer_build=True)
