@@ -153,3 +153,18 @@ def test_a_kind_without_its_binding_or_scenario_model_fails_at_import(module):
     assert res.returncode != 0
     last = res.stderr.strip().splitlines()[-1]
     assert last.startswith("RuntimeError") and "inclinometer" in last, res.stderr
+
+
+@pytest.mark.parametrize("sensor_type", list(kinds.KINDS))
+def test_a_covariance_is_nonzero_only_where_the_contract_says(sensor_type):
+    """A contract field ``name[i]`` (e.g. ``linear_acceleration_covariance[8]``: "all other
+    entries 0") means the binding writes the variance at index i and zero elsewhere."""
+    b, k = bindings.binding(sensor_type), kinds.kind(sensor_type)
+    topic = load_contract().topics[b.topic]
+    dims = len(k.channels) if k.channels else 4
+    for key, value in b.covariance(np.full(dims, 0.5)).items():
+        indexed = {int(f.path[len(key) + 1:-1]) for f in topic.fields
+                   if f.path.startswith(key + "[") and f.const is None}
+        if not indexed or any(f.path == key for f in topic.fields):
+            continue   # the whole array is described (e.g. "diag = noise variance")
+        assert set(np.flatnonzero(np.asarray(value, dtype=float))) == indexed, key

@@ -161,9 +161,9 @@ def _odom_decode(ser) -> np.ndarray:
 
 #: scenario sensor type -> binding (every kind of :data:`vbi_ros.sim.kinds.KINDS`)
 BINDINGS: dict[str, Binding] = {b.kind: b for b in (
-    # the code writes the noise variance on the whole diagonal (kept: bit-identical bags)
+    # only z is measured: x and y are exactly 0 by definition, so their variance is 0
     Binding("accelerometer", "bridge_accel", _bridge,
-            covariance=lambda var: {"linear_acceleration_covariance": _diag([var[0]] * 3, 3)}),
+            covariance=lambda var: {"linear_acceleration_covariance": _diag([0, 0, var[0]], 3)}),
     Binding("strain_gauge", "bridge_strain", _bridge),
     Binding("displacement", "bridge_displacement", _bridge),
     Binding("temperature", "bridge_temperature", _bridge,
