@@ -71,7 +71,7 @@ def test_validate_semantic_problem_and_overrides(capsys):
                      "--set", "sensors.0.rate=300")
     assert rc == 2
     assert err.splitlines() == [
-        "cracks[1].x: 35 m is on supports[1]; move the crack off the support",
+        "cracks[1].x: 35 m is on the support at x = 35 m; move the crack off the support",
         "sensors[0].rate: 300 Hz must divide the solver rate 1/dt = 1000 Hz (an integer decimation)",
     ]
 

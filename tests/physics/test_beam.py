@@ -38,7 +38,7 @@ def test_tabulated_piece_interpolates_linearly():
     assert float(p.dEI(1.0)) == pytest.approx(float(p.EI(1.0 + d) - p.EI(1.0 - d)) / (2 * d),
                                               rel=1e-7)
     np.testing.assert_array_equal(p.knots(), [4.0])
-    with pytest.raises(ValueError, match="increase"):
+    with pytest.raises(ValueError, match="xi must be strictly increasing"):
         TabulatedPiece((0.0, 0.0), (1.0, 1.0), (1.0, 1.0), 1e9, 1e3)
 
 
@@ -70,11 +70,11 @@ def test_given_flexibility_is_kept_and_checked():
 
 
 @pytest.mark.parametrize("cracks,msg", [
-    ([Crack(-1.0, depth=0.1)], "outside the beam"),
-    ([Crack(10.0, depth=0.1)], "outside the beam"),
-    ([Crack(12.0, depth=0.1)], "outside the beam"),
-    ([Crack(5.0, depth=0.1)], "on a support"),
-    ([Crack(3.0, depth=0.1), Crack(3.0, depth=0.2)], "same place"),
+    ([Crack(-1.0, depth=0.1)], r"-1 m is not inside the bridge \(0 < x < 10 m\)"),
+    ([Crack(10.0, depth=0.1)], "not inside the bridge"),
+    ([Crack(12.0, depth=0.1)], "not inside the bridge"),
+    ([Crack(5.0, depth=0.1)], "5 m is on the support at x = 5 m"),
+    ([Crack(3.0, depth=0.1), Crack(3.0, depth=0.2)], "3 m duplicates the crack at x = 3 m"),
     ([Crack(3.0, depth=1.0)], "depth 1 m must be < the section height 1 m"),
     ([Crack(3.0, depth=1.5)], "depth 1.5 m must be < the section height 1 m"),
 ])
@@ -88,7 +88,7 @@ def test_crack_depth_needs_a_height_and_no_step_in_EI():
         Beam.simply_supported(10.0, 1e8, 100.0, cracks=[Crack(3.0, depth=0.1)])
     stepped = [UniformPiece(5.0, 1e8, 100.0, section_height=1.0),
                UniformPiece(5.0, 2e8, 100.0, section_height=1.0)]
-    with pytest.raises(ValueError, match="step change of EI"):
+    with pytest.raises(ValueError, match=r"on a section change \(EI 1e\+08 / 2e\+08 N m\^2\)"):
         Beam(stepped, [0.0, 10.0], [Crack(5.0, flexibility=0.1)])
 
 
@@ -104,7 +104,7 @@ def test_bad_supports_and_arguments():
         Support(0.0, "roller")
     with pytest.raises(ValueError, match="needs k"):
         Support(0.0, "spring")
-    with pytest.raises(ValueError, match="only for kind 'spring'"):
+    with pytest.raises(ValueError, match="only for a 'spring' support, not 'pinned'"):
         Support(0.0, "pinned", k=1e6)
     with pytest.raises(ValueError, match="EI"):
         UniformPiece(10.0, -1.0, 100.0)

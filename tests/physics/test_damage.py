@@ -64,7 +64,7 @@ def test_time_rule_step_cracks_and_merging():
 @pytest.mark.parametrize("g, match", [
     (CrackGrowth(8.0, (10.0, 5.0), (0.1, 0.2)), "increase strictly"),
     (CrackGrowth(8.0, (10.0, 10.0), (0.1, 0.2)), "increase strictly"),
-    (CrackGrowth.step(8.0, 50.0, 1.2), "less than the section height 1 m"),
+    (CrackGrowth.step(8.0, 50.0, 1.2), "1.2 m must be < the section height 1 m"),
     (CrackGrowth.linear(8.0, 10.0, 2000.0, 0.5), "after the end of the run"),
     (CrackGrowth(8.0, (10.0, 20.0), (0.3, 0.2)), "does not heal"),
     (CrackGrowth.step(8.0, -1.0, 0.2), ">= 0 s"),
@@ -80,10 +80,10 @@ def test_validation_is_one_line(g, match):
 
 
 def test_timeline_rejects_bad_positions_and_rules():
-    with pytest.raises(ValueError, match="on a support"):
+    with pytest.raises(ValueError, match="on the support at x = 20 m"):
         DamageTimeline(get_beam("paper-ex2-intact"), [CrackGrowth.step(20.0, 1.0, 0.2)], 10.0,
                        n_modes=2)
-    with pytest.raises(ValueError, match="outside the beam"):
+    with pytest.raises(ValueError, match="not inside the bridge"):
         DamageTimeline(_beam(), [CrackGrowth.step(25.0, 1.0, 0.2)], 10.0, n_modes=2)
     with pytest.raises(ValueError, match="time_step"):
         DamageTimeline(_beam(), [CrackGrowth.step(5.0, 1.0, 0.2)], 10.0, rule="time")

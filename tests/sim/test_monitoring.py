@@ -133,10 +133,10 @@ def test_bad_damage_is_one_line_each():
     ]})
     d["solver"]["duration"] = 30.0
     assert _problems(d) == [
-        "damage.cracks[0].depths: 2.5 m is not below the section height 2 m at x = 60 m",
-        "damage.cracks[1].x: 35 m is on a support",
+        "damage.cracks[0].depths: 2.5 m must be < the section height 2 m at x = 60 m",
+        "damage.cracks[1].x: 35 m is on the support at x = 35 m; move the crack off the support",
         "damage.cracks[2].times: time 50 s is after the end of the run (30 s)",
-        "damage.cracks[3].depths: depth must not decrease (a crack does not heal); 0.2 m at "
+        "damage.cracks[3].depths: must not decrease (a crack does not heal); 0.2 m at "
         "6 s follows 0.3 m"]
 
 

@@ -213,7 +213,7 @@ def test_several_problems_one_line_each():
     ("bridge.damping=[0.02, 1.5]", "bridge.damping[1]: must be < 1, got 1.5"),
     ("bridge.pieces.0.type=haunch", "bridge.pieces[0].h_start: required, missing"),
     ("bridge.supports=[{x: 0}]", "bridge.supports: needs at least 2 item(s), got 1"),
-    ("bridge.supports.0.type=spring", "bridge.supports[0]: a spring support needs k"),
+    ("bridge.supports.0.type=spring", "bridge.supports[0]: spring support at x=0 m needs k"),
     ("road={type: rough, class: Z}", "road: class 'Z' is not a class of convention iso8608"),
     ("road={type: rough}", "road: give exactly one of class or phi_n0"),
     ("road={class: B}", "road.type: required, missing"),
@@ -237,7 +237,7 @@ def test_field_errors(override, expected):
     ({"cracks": [{"x": 60, "depth": 0.1}]}, "cracks[0].x: 60 m is not inside the bridge"),
     ({"cracks": [{"x": 20, "depth": 1.0}]}, "cracks[0].depth: 1 m must be < the section height 1 m"),
     ({"cracks": [{"x": 20, "depth": 0.1}, {"x": 20, "flexibility": 0.01}]},
-     "cracks[1].x: 20 m duplicates cracks[0]"),
+     "cracks[1].x: 20 m duplicates the crack at x = 20 m"),
     ({"sensors": [{"type": "displacement", "id": "d", "x": 50.5, "rate": 100}]},
      "sensors[0].x: 50.5 m is outside the bridge (0 <= x <= 50 m)"),
     ({"sensors": [{"type": "displacement", "id": "d", "x": 5, "rate": 300}]},
@@ -275,7 +275,8 @@ def test_support_checks():
     d["bridge"]["supports"] = [{"x": 0}, {"x": 25, "type": "spring", "k": 1e7, "k_rot": 1e8},
                                {"x": 50, "type": "fixed"}]
     d["cracks"] = [{"x": 25, "depth": 0.2}]
-    assert problems(d) == ["cracks[0].x: 25 m is on supports[1]; move the crack off the support"]
+    assert problems(d) == ["cracks[0].x: 25 m is on the support at x = 25 m; move the crack off the "
+                           "support"]
 
 
 def test_crack_on_section_change_is_ambiguous_only_if_heights_differ():
@@ -284,7 +285,7 @@ def test_crack_on_section_change_is_ambiguous_only_if_heights_differ():
     d["bridge"]["pieces"] = [dict(p, h=1.0), dict(p, h=1.2)]
     d["cracks"] = [{"x": 25, "depth": 0.3}]
     [line] = problems(d)
-    assert line.startswith("cracks[0].x: 25 m is on a section change (height 1 / 1.2 m)")
+    assert line.startswith("cracks[0].x: 25 m is on a section change (height 1 / 1.2 m, EI ")
     d["bridge"]["pieces"] = [dict(p, h=1.0), dict(p, h=1.0)]
     assert scenario_from_dict(d).cracks[0].x == 25  # continuous height: fine
 

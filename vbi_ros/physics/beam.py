@@ -12,16 +12,17 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field, replace
+from typing import Literal, get_args
 
 import numpy as np
 
 from vbi_ros.errors import InputError
-from vbi_ros.physics.crack import Crack
+from vbi_ros.physics.crack import Crack, check_position
 from vbi_ros.physics.crack import check_depth as check_crack_depth
 from vbi_ros.physics.crack import flexibility as crack_flexibility
 
-__all__ = ["Piece", "UniformPiece", "HaunchPiece", "TabulatedPiece", "SUPPORT_KINDS", "Support",
-           "Beam"]
+__all__ = ["Piece", "UniformPiece", "HaunchPiece", "TabulatedPiece", "tabulated_table",
+           "SupportKind", "SUPPORT_KINDS", "Support", "section_changes", "Beam"]
 
 
 def _pos(name: str, value) -> float:
@@ -190,6 +191,55 @@ class HaunchPiece(Piece):
         return self.gamma * (L + be * L**2 + be**2 * L**3 / 3.0)
 
 
+def tabulated_table(stations, heights, widths, length: float | None = None, tol: float = 0.0,
+                    names: tuple[str, str, str] = ("xi", "heights", "widths")
+                    ) -> tuple[tuple[float, ...], tuple[float, ...], tuple[float, ...]]:
+    """The table of a tabulated piece, checked: ``(stations, heights, widths)`` as tuples of
+    floats, the first station exactly 0 and ``widths`` one per station.
+
+    Args:
+        stations: local positions (m from the piece start), from 0 (to ``tol``) strictly
+            increasing (to ``length`` within ``tol``, if given).
+        heights: section height at each station, m (finite, > 0).
+        widths: section width at each station, or one for all, m (finite, > 0).
+        length: the piece length the stations must reach (m); None: whatever the last is.
+        tol: how far (m) the first station may be from 0 and the last from ``length``.
+        names: what the messages call the three (the caller's vocabulary).
+
+    Raises:
+        InputError: one line naming the column at fault and what is allowed.
+    """
+    ns, nh, nb = names
+    try:
+        xi = np.asarray(stations, dtype=float)
+        h = np.asarray(heights, dtype=float)
+        b = np.asarray(widths, dtype=float)
+    except (TypeError, ValueError):
+        raise InputError(f"{ns}, {nh} and {nb} must be numbers") from None
+    if xi.ndim != 1 or len(xi) < 2:
+        raise InputError(f"{ns} must be a list of at least 2 stations")
+    if h.shape != xi.shape:
+        raise InputError(f"{nh} has {h.size} values, {ns} has {len(xi)}: need one per station")
+    if b.ndim == 0:
+        b = np.full(xi.shape, float(b))
+    elif b.shape != xi.shape:
+        raise InputError(f"{nb} has {b.size} values, {ns} has {len(xi)}: need 1 or one per "
+                         "station")
+    if not np.all(np.isfinite(xi)):
+        raise InputError(f"{ns} must be finite")
+    if length is not None and (abs(xi[0]) > tol or abs(xi[-1] - length) > tol):
+        raise InputError(f"{ns} must run from 0 to length {length:g} m, got "
+                         f"{xi[0]:g}..{xi[-1]:g}")
+    if abs(xi[0]) > tol:
+        raise InputError(f"{ns} must start at 0 m, got {xi[0]:g}")
+    if np.any(np.diff(xi) <= 0):
+        raise InputError(f"{ns} must be strictly increasing")
+    if np.any(~np.isfinite(h)) or np.any(h <= 0) or np.any(~np.isfinite(b)) or np.any(b <= 0):
+        raise InputError(f"{nh} and {nb} must be finite and > 0 m")
+    return (0.0, *(float(v) for v in xi[1:])), tuple(float(v) for v in h), \
+        tuple(float(v) for v in b)
+
+
 @dataclass(frozen=True)
 class TabulatedPiece(Piece):
     """Solid rectangle with height and width tabulated at local stations ``xi`` (m) and
@@ -203,18 +253,13 @@ class TabulatedPiece(Piece):
     kind: str = field(default="tabulated", init=False)
 
     def __post_init__(self):
-        xi = np.asarray(self.xi, dtype=float)
-        h = np.asarray(self.heights, dtype=float)
-        b = np.asarray(self.widths, dtype=float)
-        if xi.ndim != 1 or len(xi) < 2 or h.shape != xi.shape or b.shape != xi.shape:
-            raise InputError("tabulated piece: xi, heights and widths must be 1-D, same length >= 2")
-        if abs(xi[0]) > 0 or np.any(np.diff(xi) <= 0):
-            raise InputError("tabulated piece: xi must start at 0 and increase strictly")
-        if np.any(~np.isfinite(h)) or np.any(h <= 0) or np.any(~np.isfinite(b)) or np.any(b <= 0):
-            raise InputError("tabulated piece: heights and widths must be finite and > 0 m")
-        object.__setattr__(self, "xi", tuple(xi))
-        object.__setattr__(self, "heights", tuple(h))
-        object.__setattr__(self, "widths", tuple(b))
+        try:
+            xi, h, b = tabulated_table(self.xi, self.heights, self.widths)
+        except InputError as exc:
+            raise InputError(f"tabulated piece: {exc}") from None
+        object.__setattr__(self, "xi", xi)
+        object.__setattr__(self, "heights", h)
+        object.__setattr__(self, "widths", b)
         object.__setattr__(self, "E", _pos("E (Pa)", self.E))
         object.__setattr__(self, "rho", _pos("density (kg/m^3)", self.rho))
 
@@ -270,7 +315,9 @@ class TabulatedPiece(Piece):
 # --------------------------------------------------------------------------------------
 # supports
 # --------------------------------------------------------------------------------------
-SUPPORT_KINDS = ("pinned", "fixed", "spring")
+#: pinned: w = 0; fixed: w = 0 and w' = 0; spring: a vertical (and optional rotational) spring
+SupportKind = Literal["pinned", "fixed", "spring"]
+SUPPORT_KINDS: tuple[str, ...] = get_args(SupportKind)
 
 
 @dataclass(frozen=True)
@@ -292,14 +339,38 @@ class Support:
                              f"got {self.kind!r}")
         if self.kind == "spring":
             if self.k is None:
-                raise InputError(f"spring support at x={self.x:g} m needs k (N/m) > 0")
+                raise InputError(f"spring support at x={self.x:g} m needs k (vertical "
+                                 "stiffness, N/m, > 0)")
             object.__setattr__(self, "k", _pos(f"spring support at x={self.x:g} m: k (N/m)",
                                                self.k))
             if self.k_rot is not None:
                 object.__setattr__(self, "k_rot", _pos(
                     f"spring support at x={self.x:g} m: k_rot (N m/rad)", self.k_rot))
         elif self.k is not None or self.k_rot is not None:
-            raise InputError(f"support at x={self.x:g} m: k and k_rot are only for kind 'spring'")
+            raise InputError(f"support at x={self.x:g} m: k and k_rot are only for a 'spring' "
+                             f"support, not {self.kind!r}")
+
+
+def section_changes(pieces: Sequence[Piece], rtol: float = 1e-9) -> list[tuple[float, str]]:
+    """The piece boundaries (m from the beam's left end) where the section jumps: ``EI`` or
+    the section height (where both sides know it) differ by more than ``rtol`` relative;
+    each with what changes there (for messages), e.g. ``"height 1 / 1.2 m"``. A crack cannot
+    sit on one (:func:`vbi_ros.physics.crack.check_position`)."""
+    out = []
+    x0 = np.cumsum([p.length for p in pieces])
+    for i in range(1, len(pieces)):
+        a, b = pieces[i - 1], pieces[i]
+        ea, eb = float(a.EI(a.length)), float(b.EI(0.0))
+        ha, hb = a.height(a.length), b.height(0.0)
+        what = []
+        if ha is not None and hb is not None and abs(float(ha) - float(hb)) > rtol * max(
+                float(ha), float(hb)):
+            what.append(f"height {float(ha):g} / {float(hb):g} m")
+        if abs(ea - eb) > rtol * max(ea, eb):
+            what.append(f"EI {ea:g} / {eb:g} N m^2")
+        if what:
+            out.append((float(x0[i - 1]), ", ".join(what)))
+    return out
 
 
 # --------------------------------------------------------------------------------------
@@ -340,16 +411,15 @@ class Beam:
             if b.x - a.x <= tol:
                 raise InputError(f"two supports at the same place x={a.x:g} m")
         self.support_specs = tuple(specs)
+        #: the piece boundaries where the section jumps, with what jumps (no crack there)
+        self.section_changes = tuple(section_changes(self.pieces))
 
-        resolved = []
+        resolved: list[Crack] = []
         for c in cracks:
             if not isinstance(c, Crack):
                 raise InputError(f"cracks must be Crack objects, got {c!r}")
-            resolved.append(self._resolve_crack(c, tol))
+            resolved.append(self._resolve_crack(c, [r.x for r in resolved]))
         resolved.sort(key=lambda c: c.x)
-        for ca, cb in zip(resolved, resolved[1:]):
-            if cb.x - ca.x <= tol:
-                raise InputError(f"two cracks at the same place x={ca.x:g} m")
         self.cracks = tuple(resolved)
         self._cache: dict = {}
 
@@ -369,21 +439,10 @@ class Beam:
         return self.with_cracks(())
 
     # ---- validation -----------------------------------------------------------------
-    def _resolve_crack(self, c: Crack, tol: float) -> Crack:
-        if not (tol < c.x < self.length - tol):
-            raise InputError(f"crack at x={c.x:g} m is outside the beam: it must lie strictly "
-                             f"inside (0, {self.length:g}) m")
-        for s in self.support_specs:
-            if abs(c.x - s.x) <= tol:
-                raise InputError(f"crack at x={c.x:g} m is on a support; move it off the support")
+    def _resolve_crack(self, c: Crack, others: Sequence[float] = ()) -> Crack:
+        check_position(c.x, self.length, self.supports, others, self.section_changes)
         i = self._piece_index(np.array([c.x]))[0]
         x0 = self._x0[i]
-        if abs(c.x - x0) <= tol and i > 0:  # at a piece boundary: EI must be continuous
-            left = float(self.pieces[i - 1].EI(self.pieces[i - 1].length))
-            right = float(self.pieces[i].EI(0.0))
-            if abs(left - right) > 1e-9 * max(left, right):
-                raise InputError(f"crack at x={c.x:g} m sits on a step change of EI; move it "
-                                 f"off the section change")
         lam = c.flexibility
         if c.depth is not None:
             h = self.pieces[i].height(c.x - x0)

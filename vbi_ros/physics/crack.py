@@ -9,13 +9,16 @@ From a crack depth ``a`` in a section of height ``h``: ``lambda = 5.346 h f(a/h)
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
 
 from vbi_ros.errors import InputError
 
-__all__ = ["DIMAROGONAS_COEFFS", "dimarogonas_f", "flexibility", "Crack", "f"]
+__all__ = ["DIMAROGONAS_COEFFS", "dimarogonas_f", "flexibility", "Crack", "f", "CrackError",
+           "check_depth", "check_section", "check_position", "position_tol", "beyond_fit",
+           "POSITION_RTOL", "DEPTH_MIN_RATIO", "FLEX_MIN_RATIO", "FIT_MAX_DEPTH_RATIO"]
 
 #: coefficients of zeta^2 ... zeta^10 in Dimarogonas' f(zeta)
 DIMAROGONAS_COEFFS = {
@@ -68,13 +71,15 @@ FLEX_MIN_RATIO = 1e-7
 
 
 class CrackError(InputError):
-    """A crack the model cannot take: ``field`` names its value at fault ("depth" or
-    "flexibility"), ``detail`` says what is wrong and what is allowed (it starts with the
-    value), ``x`` (m) is where the crack is."""
+    """A crack the model cannot take: ``field`` names its value at fault ("x", "depth",
+    "flexibility"; "times" or "depths" of a damage schedule), ``detail`` says what is wrong
+    and what is allowed (it starts with the value, or with the rule for a schedule), ``x``
+    (m) is where the crack is."""
 
     def __init__(self, x: float, field: str, detail: str):
         self.x, self.field, self.detail = x, field, detail
-        super().__init__(f"crack at x={x:g} m: {field} {detail}")
+        super().__init__(f"crack at x={x:g} m: {'position' if field == 'x' else field} "
+                         f"{detail}")
 
 
 def check_depth(x: float, depth: float, height: float) -> None:
@@ -103,6 +108,46 @@ def check_section(x: float, height: float, depth: float | None = None,
                                            f"{FLEX_MIN_RATIO:g} of the section height "
                                            f"{height:g} m: numerically rigid); remove the "
                                            f"crack or give >= {FLEX_MIN_RATIO * height:.3g} m")
+
+
+#: positions closer than this fraction of the beam length are the same place (the beam's own
+#: tolerance; a caller may ask for a wider one, never a narrower one: :func:`position_tol`)
+POSITION_RTOL = 1e-9
+
+
+def position_tol(length: float, tol: float | None = None) -> float:
+    """The distance (m) within which two positions on a beam ``length`` (m) long are the same
+    place: ``tol`` (m) if given, but never less than ``POSITION_RTOL * length``."""
+    own = POSITION_RTOL * length
+    return own if tol is None else max(float(tol), own)
+
+
+def check_position(x: float, length: float, supports: Sequence[float] = (),
+                   cracks: Sequence[float] = (),
+                   changes: Sequence[tuple[float, str]] = (), tol: float | None = None) -> None:
+    """Raise :class:`CrackError` (field ``"x"``) unless a crack can sit at ``x`` (m).
+
+    The rules every crack position obeys (:class:`~vbi_ros.physics.beam.Beam`, damage
+    schedules and the scenario all ask this one): strictly inside the beam ``(0, length)``,
+    off every support (positions ``supports``, m), not at another crack (``cracks``, m) and
+    not on a section change (``changes``: ``(x, what changes there)``, as
+    :func:`vbi_ros.physics.beam.section_changes` gives them), each to within
+    :func:`position_tol` ``(length, tol)``.
+    """
+    t = position_tol(length, tol)
+    if not (math.isfinite(x) and t < x < length - t):
+        raise CrackError(x, "x", f"{x:g} m is not inside the bridge (0 < x < {length:g} m)")
+    for s in supports:
+        if abs(s - x) <= t:
+            raise CrackError(x, "x", f"{x:g} m is on the support at x = {s:g} m; move the "
+                                     "crack off the support")
+    for o in cracks:
+        if abs(o - x) <= t:
+            raise CrackError(x, "x", f"{x:g} m duplicates the crack at x = {o:g} m")
+    for b, what in changes:
+        if abs(b - x) <= t:
+            raise CrackError(x, "x", f"{x:g} m is on a section change ({what}): the crack's "
+                                     "depth ratio and spring are ambiguous; move it off")
 
 
 def beyond_fit(depth: float, height: float) -> bool:

@@ -51,7 +51,7 @@ import numpy as np
 from vbi_ros.errors import InputError
 from vbi_ros.physics._numeric import composite_gauss
 from vbi_ros.physics.beam import Beam
-from vbi_ros.physics.crack import Crack
+from vbi_ros.physics.crack import Crack, CrackError, check_position, check_section
 from vbi_ros.physics.modal_basis import ModalBasis
 
 __all__ = ["CrackGrowth", "DamageState", "DamageTimeline", "modal_transfer", "transfer_state",
@@ -107,36 +107,43 @@ def validate_growth(g: CrackGrowth, height: float, end_time: float) -> None:
         end_time: end of the run (s).
 
     Raises:
-        ValueError: times not finite, negative, not strictly increasing or after the end;
-            depths not finite, negative or decreasing; a depth not below the section height;
-            a schedule that never gives the crack a depth > 0.
+        CrackError: (an InputError) naming the field at fault, ``"times"`` or ``"depths"``
+            (``"depth"`` for the section rules of :func:`vbi_ros.physics.crack.check_section`,
+            which every knot depth > 0 obeys: below the section height, not too shallow to
+            model): times not finite, negative, not strictly increasing or after the end;
+            depths not finite, negative or decreasing; a schedule that never gives the crack
+            a depth > 0.
     """
-    where = f"crack at x={g.x:g} m"
+    x = g.x
     t, d = np.asarray(g.times), np.asarray(g.depths)
     if len(t) == 0 or len(t) != len(d):
-        raise InputError(f"{where}: give one depth per time ({len(t)} times, {len(d)} depths)")
-    if not (np.all(np.isfinite(t)) and np.all(np.isfinite(d)) and math.isfinite(g.x)):
-        raise InputError(f"{where}: times and depths must be finite")
+        raise CrackError(x, "depths", f"give one depth per time ({len(t)} times, {len(d)} "
+                                      "depths)")
+    if not (np.all(np.isfinite(t)) and math.isfinite(x)):
+        raise CrackError(x, "times", "must be finite")
+    if not np.all(np.isfinite(d)):
+        raise CrackError(x, "depths", "must be finite")
     if t[0] < 0:
-        raise InputError(f"{where}: times must be >= 0 s, got {t[0]:g} s")
+        raise CrackError(x, "times", f"must be >= 0 s, got {t[0]:g} s")
     bad = np.flatnonzero(np.diff(t) <= 0)
     if bad.size:
-        raise InputError(f"{where}: times must increase strictly; {t[bad[0] + 1]:g} s follows "
-                         f"{t[bad[0]]:g} s")
+        raise CrackError(x, "times", f"must increase strictly; {t[bad[0] + 1]:g} s follows "
+                                     f"{t[bad[0]]:g} s")
     if t[-1] > end_time:
-        raise InputError(f"{where}: time {t[t > end_time][0]:g} s is after the end of the run "
-                         f"({end_time:g} s)")
+        raise CrackError(x, "times", f"time {t[t > end_time][0]:g} s is after the end of the run "
+                                     f"({end_time:g} s)")
     if np.any(d < 0):
-        raise InputError(f"{where}: depths must be >= 0 m, got {d.min():g} m")
+        raise CrackError(x, "depths", f"must be >= 0 m, got {d.min():g} m")
     dec = np.flatnonzero(np.diff(d) < 0)
     if dec.size:
-        raise InputError(f"{where}: depth must not decrease (a crack does not heal); "
-                         f"{d[dec[0] + 1]:g} m at {t[dec[0] + 1]:g} s follows {d[dec[0]]:g} m")
+        raise CrackError(x, "depths", f"must not decrease (a crack does not heal); "
+                                      f"{d[dec[0] + 1]:g} m at {t[dec[0] + 1]:g} s follows "
+                                      f"{d[dec[0]]:g} m")
     if d[-1] <= 0:
-        raise InputError(f"{where}: the schedule never gives the crack a depth > 0 m")
-    if not d[-1] < height:
-        raise InputError(f"{where}: depth {d[-1]:g} m must be less than the section height "
-                         f"{height:g} m")
+        raise CrackError(x, "depths", "are all 0 m: the schedule never gives the crack a depth > 0")
+    # the section rules of a crack (physics.crack), for the deepest and shallowest knot
+    check_section(x, height, depth=float(d[-1]))
+    check_section(x, height, depth=float(d[d > 0].min()))
 
 
 def _change_points(g: CrackGrowth, rule: str, step: float) -> list[tuple[float, float]]:
@@ -187,7 +194,8 @@ class DamageTimeline:
 
     Raises:
         ValueError: a schedule that fails :func:`validate_growth`, a bad rule or step, a crack
-            position the beam rejects (outside, on a support, on a section step).
+            position :func:`vbi_ros.physics.crack.check_position` refuses (outside, on a
+            support, on another crack or a section change).
     """
 
     def __init__(self, beam: Beam, growths: Sequence[CrackGrowth], end_time: float,
@@ -205,14 +213,12 @@ class DamageTimeline:
         if depth_step is not None and not (math.isfinite(depth_step) and depth_step > 0):
             raise InputError(f"damage depth_step must be > 0 m, got {depth_step!r}")
         self.rule, self.n_modes, self.method = rule, n_modes, method
-        xs = [g.x for g in self.growths]
-        if len(set(xs)) != len(xs):
-            raise InputError(f"damage: two schedules at the same position, x = {xs}")
         events: dict[float, dict[int, float]] = {}
+        taken = [c.x for c in beam.cracks]
         for i, g in enumerate(self.growths):
-            h = float(beam.height(g.x)) if -1e-9 < g.x < beam.length + 1e-9 else math.nan
-            if not math.isfinite(h):
-                raise InputError(f"crack at x={g.x:g} m is outside the beam [0, {beam.length:g}] m")
+            check_position(g.x, beam.length, beam.supports, taken, beam.section_changes)
+            taken.append(g.x)
+            h = float(beam.height(g.x))
             validate_growth(g, h, self.end_time)
             if rule == "time":
                 step = float(time_step)  # type: ignore[arg-type]  # checked above

@@ -30,7 +30,7 @@ def build_piece(p) -> pb.Piece:
 def build_beam(scn: sc.Scenario, intact: bool = False) -> pb.Beam:
     """The deck of ``scn`` (without its cracks if ``intact``)."""
     br = scn.bridge
-    supports = [pb.Support(s.x, s.type, k=s.k, k_rot=s.k_rot) for s in br.supports]
+    supports = [s.physics() for s in br.supports]
     cracks = [] if intact else [PhysCrack(c.x, depth=c.depth, flexibility=c.flexibility)
                                 for c in scn.cracks]
     return pb.Beam([build_piece(p) for p in br.pieces], supports, cracks,

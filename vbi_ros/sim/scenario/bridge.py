@@ -7,6 +7,7 @@ from typing import Annotated, Literal, Union
 import numpy as np
 from pydantic import Discriminator, Field, Tag, model_validator
 
+from vbi_ros.errors import InputError
 from vbi_ros.physics import beam as pb
 from vbi_ros.sim.scenario.fields import (
     POSITION_TOL,
@@ -125,25 +126,23 @@ class TabulatedPiece(_Piece):
         Discriminator(_scalar_or_list),
     ] = Field(description="Section width, m: one value, or one per station.")
 
+    def _table_physics(self) -> tuple:
+        # the table rules are physics' (beam.tabulated_table), in this model's names; the
+        # stations reach 0 and the length to POSITION_TOL (the first becomes exactly 0)
+        try:
+            return pb.tabulated_table(self.s, self.h, self.b, self.length, POSITION_TOL,
+                                      names=("s", "h", "b"))
+        except InputError as exc:
+            raise ValueError(str(exc)) from None
+
     @model_validator(mode="after")
     def _table(self) -> "TabulatedPiece":
-        s = self.s
-        if len(self.h) != len(s):
-            raise ValueError(f"h has {len(self.h)} values, s has {len(s)}: need one per station")
-        if isinstance(self.b, list) and len(self.b) != len(s):
-            raise ValueError(f"b has {len(self.b)} values, s has {len(s)}: need 1 or one per station")
-        if abs(s[0]) > POSITION_TOL or abs(s[-1] - self.length) > POSITION_TOL:
-            raise ValueError(f"s must run from 0 to length {self.length:g} m, got {s[0]:g}..{s[-1]:g}")
-        if any(b <= a for a, b in zip(s, s[1:])):
-            raise ValueError("s must be strictly increasing")
+        self._table_physics()
         return self
 
     def physics(self) -> pb.Piece:
-        widths = self.b if isinstance(self.b, list) else [self.b] * len(self.s)
-        # the first station is 0 to POSITION_TOL (validated); physics takes it as exactly 0
-        xi = (0.0, *self.s[1:]) if self.s[0] != 0.0 else tuple(self.s)
-        return pb.TabulatedPiece(xi=xi, heights=tuple(self.h), widths=tuple(widths), E=self.E,
-                                 rho=self.rho)
+        xi, h, b = self._table_physics()
+        return pb.TabulatedPiece(xi=xi, heights=h, widths=b, E=self.E, rho=self.rho)
 
 
 Piece = Annotated[Union[RectangularPiece, DirectPiece, HaunchPiece, TabulatedPiece],
@@ -154,19 +153,24 @@ class Support(_Model):
     """A support at x: pinned (w = 0), fixed (w = 0, w' = 0) or a vertical spring."""
 
     x: Float = Field(ge=0, description="Support position along the bridge, m.")
-    type: Literal["pinned", "fixed", "spring"] = Field(
+    type: pb.SupportKind = Field(
         default="pinned", description="pinned | fixed | spring (vertical spring of stiffness k).")
     k: PosFloat | None = Field(default=None,
                             description="Vertical spring stiffness, N/m (type spring only).")
     k_rot: PosFloat | None = Field(default=None, description=(
         "Rotational spring stiffness, N m/rad (type spring only; null = free rotation)."))
 
+    def physics(self) -> pb.Support:
+        """The :class:`vbi_ros.physics.beam.Support` these fields describe (its rules: which
+        kinds take which stiffnesses)."""
+        return pb.Support(self.x, self.type, k=self.k, k_rot=self.k_rot)
+
     @model_validator(mode="after")
     def _k(self) -> "Support":
-        if self.type == "spring" and self.k is None:
-            raise ValueError("a spring support needs k (vertical stiffness, N/m, > 0)")
-        if self.type != "spring" and (self.k is not None or self.k_rot is not None):
-            raise ValueError(f"k and k_rot apply only to type spring, not {self.type}")
+        try:
+            self.physics()
+        except InputError as exc:
+            raise ValueError(str(exc)) from None
         return self
 
 

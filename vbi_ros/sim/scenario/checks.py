@@ -8,6 +8,8 @@ from typing import TYPE_CHECKING, Any
 from pydantic import ValidationError
 from pydantic_core import InitErrorDetails, PydanticCustomError
 
+from vbi_ros.errors import InputError
+from vbi_ros.physics import beam as pb
 from vbi_ros.physics import crack as pcrack
 from vbi_ros.physics import damage as pd
 from vbi_ros.physics import environment as pe
@@ -129,34 +131,25 @@ def _bridge(scn: Scenario, errs: list[InitErrorDetails]) -> None:
                               "(or one scalar)"))
 
 
+def _section_changes(scn: Scenario) -> list[tuple[float, str]]:
+    """Where the deck's section jumps (physics' rule: beam.section_changes)."""
+    return pb.section_changes([p.physics() for p in scn.bridge.pieces])
+
+
 def _cracks(scn: Scenario, errs: list[InitErrorDetails]) -> None:
+    """The crack rules are physics' (crack.check_position, crack.check_section), asked with
+    the scenario's POSITION_TOL; a refusal is located at the crack's field at fault."""
     br = scn.bridge
     L = br.length
-    tol = POSITION_TOL
-    bounds = br.bounds()
+    supports = [s.x for s in br.supports]
+    changes = _section_changes(scn)
     for i, c in enumerate(scn.cracks):
-        loc = ("cracks", i)
-        if not tol < c.x < L - tol:
-            errs.append(_semantic(loc + ("x",), f"{c.x:g} m is not inside the bridge "
-                                  f"(0 < x < {L:g} m)", c.x))
-            continue
-        for j, s in enumerate(br.supports):
-            if abs(s.x - c.x) <= tol:
-                errs.append(_semantic(loc + ("x",), f"{c.x:g} m is on supports[{j}]; move "
-                                      "the crack off the support", c.x))
-        for j in range(i):
-            if abs(scn.cracks[j].x - c.x) <= tol:
-                errs.append(_semantic(loc + ("x",), f"{c.x:g} m duplicates cracks[{j}]", c.x))
-        hl, hr = br.height(c.x, "left"), br.height(c.x, "right")
-        if any(abs(b - c.x) <= tol for b in bounds) and abs(hl - hr) > 1e-9 * max(hl, hr):
-            errs.append(_semantic(loc + ("x",), f"{c.x:g} m is on a section change "
-                                  f"(height {hl:g} / {hr:g} m): crack depth ratio ambiguous",
-                                  c.x))
-        else:
-            try:
-                pcrack.check_section(c.x, hl, c.depth, c.flexibility)
-            except pcrack.CrackError as exc:
-                errs.append(_semantic(loc + (exc.field,), exc.detail, getattr(c, exc.field)))
+        try:
+            pcrack.check_position(c.x, L, supports, [o.x for o in scn.cracks[:i]], changes,
+                                  tol=POSITION_TOL)
+            pcrack.check_section(c.x, br.height(c.x, "left"), c.depth, c.flexibility)
+        except pcrack.CrackError as exc:
+            errs.append(_semantic(("cracks", i, exc.field), exc.detail, getattr(c, exc.field)))
 
 
 def _vehicles(scn: Scenario, errs: list[InitErrorDetails]) -> None:
@@ -276,6 +269,14 @@ def _monitoring(scn: Scenario, errs: list[InitErrorDetails], rate: float) -> Non
     errs += [_semantic(loc, msg) for loc, msg in _monitoring_problems(scn)]
 
 
+def _physics_ok(piece) -> bool:
+    try:
+        piece.physics()
+    except ValueError:
+        return False
+    return True
+
+
 def _monitoring_problems(scn) -> list[tuple[tuple, str]]:
     """Problems of the monitoring sections that need the whole scenario, as
     ``(location, message)``: a crack schedule deeper than the section, after the end of the
@@ -293,31 +294,22 @@ def _monitoring_problems(scn) -> list[tuple[tuple, str]]:
         end = scn.duration_s
     if scn.traffic is not None:
         errs += scn.traffic.check(scn.start_hour)
-    if scn.damage is not None:
-        xs = [c.x for c in scn.cracks]
+    if scn.damage is not None and all(_physics_ok(p) for p in br.pieces):
+        # the position and schedule rules are physics' (crack.check_position with the
+        # scenario's POSITION_TOL, damage.validate_growth): a refusal names its field
+        supports = [s.x for s in br.supports]
+        taken = [c.x for c in scn.cracks]
+        changes = _section_changes(scn)
         for i, g in enumerate(scn.damage.cracks):
-            loc = ("damage", "cracks", i)
-            if not 1e-6 < g.x < L - 1e-6:
-                errs.append((loc + ("x",), f"{g.x:g} m is not inside the bridge (0 < x < {L:g} m)"))
-                continue
-            if any(abs(s.x - g.x) <= 1e-6 for s in br.supports):
-                errs.append((loc + ("x",), f"{g.x:g} m is on a support"))
-                continue
-            if any(abs(x - g.x) <= 1e-6 for x in xs) or any(
-                    abs(o.x - g.x) <= 1e-6 for o in scn.damage.cracks[:i]):
-                errs.append((loc + ("x",), f"{g.x:g} m already has a crack"))
-                continue
-            h = br.height(g.x)
-            if len(g.depths) == len(g.times) and max(g.depths) >= h:
-                errs.append((loc + ("depths",), f"{max(g.depths):g} m is not below the section "
-                             f"height {h:g} m at x = {g.x:g} m"))
-                continue
             try:
-                pd.validate_growth(g.physics(), h, end)
-            except ValueError as exc:
-                msg = str(exc).split(": ", 1)[-1]
-                key = "times" if "time" in msg and "depth" not in msg else "depths"
-                errs.append((loc + (key,), msg))
+                pcrack.check_position(g.x, L, supports, taken, changes, tol=POSITION_TOL)
+                pd.validate_growth(g.physics(), br.height(g.x), end)
+            except pcrack.CrackError as exc:
+                field = "depths" if exc.field == "depth" else exc.field
+                errs.append((("damage", "cracks", i, field), exc.detail))
+            except InputError as exc:      # a schedule physics cannot even take
+                errs.append((("damage", "cracks", i), str(exc)))
+            taken.append(g.x)
     env = scn.environment
     if env is not None:
         try:
