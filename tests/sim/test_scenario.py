@@ -302,7 +302,6 @@ def test_damping_list_must_match_n_modes_and_tabulated_needs_fe():
     d["bridge"]["modal_method"] = "fe"
     br = scenario_from_dict(d).bridge
     assert br.height(12.5) == pytest.approx(1.1, rel=1e-14)  # linear interpolation
-    assert br.fe.elements(50.0) == 100  # ceil(50 / 0.5) > 4
 
 
 def test_tabulated_table_checks():

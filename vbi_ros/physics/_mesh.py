@@ -31,11 +31,9 @@ class Mesh:
         return len(self.le)
 
 
-def build_mesh(beam, n_sub, extra=(), split=()) -> Mesh:
-    """Mesh of ``beam``; ``n_sub(piece_index, xi_a, xi_b) -> int >= 1`` elements per segment.
-    ``extra``: more positions (m) to put a node at; ``split``: positions (m, among the nodes)
-    whose node gets separate left and right rotation DOFs with no spring between them (a
-    hinge, for imposing a kink; cracked nodes are split anyway)."""
+def _stations(beam, extra=()) -> np.ndarray:
+    """Where every mesh has a node (m): beam ends, piece boundaries, tabulated knots,
+    supports, cracks and ``extra`` positions, merged to 1e-9 L."""
     L = beam.length
     tol = 1e-9 * L
     x0s = beam.piece_starts
@@ -45,18 +43,43 @@ def build_mesh(beam, n_sub, extra=(), split=()) -> Mesh:
     marks.extend(beam.supports)
     marks.extend(c.x for c in beam.cracks)
     marks.extend(float(x) for x in extra)
-    marks.extend(float(x) for x in split)
     stations = np.unique(np.asarray(marks, dtype=float))
     keep = np.concatenate([[True], np.diff(stations) > tol])
     stations = stations[keep]
     stations[-1] = L
+    return stations
 
-    node_list = [stations[0]]
+
+def segments(beam, extra=()) -> list[tuple[int, float, float, float, float]]:
+    """The stretches between the stations (:func:`_stations`) a mesh subdivides, as
+    ``(piece_index, x_a, x_b, xi_a, xi_b)``: m along the beam and local to the piece."""
+    stations = _stations(beam, extra)
+    x0s = beam.piece_starts
+    a, b = stations[:-1], stations[1:]
+    ips = beam._piece_index(0.5 * (a + b))
+    return [(int(ip), float(xa), float(xb), float(xa - x0s[ip]), float(xb - x0s[ip]))
+            for ip, xa, xb in zip(ips, a, b)]
+
+
+def count_elements(beam, n_sub, extra=()) -> int:
+    """Elements of the mesh :func:`build_mesh` makes with ``n_sub`` (none is built): the
+    same segments and the same rule, summed."""
+    return sum(max(1, int(n_sub(ip, xa, xb))) for ip, _, _, xa, xb in segments(beam, extra))
+
+
+def build_mesh(beam, n_sub, extra=(), split=()) -> Mesh:
+    """Mesh of ``beam``; ``n_sub(piece_index, xi_a, xi_b) -> int >= 1`` elements per segment.
+    ``extra``: more positions (m) to put a node at; ``split``: positions (m, among the nodes)
+    whose node gets separate left and right rotation DOFs with no spring between them (a
+    hinge, for imposing a kink; cracked nodes are split anyway)."""
+    L = beam.length
+    x0s = beam.piece_starts
+    segs = segments(beam, [*(float(x) for x in extra), *(float(x) for x in split)])
+
+    node_list = [segs[0][1]]
     piece_of: list[int] = []
     xi0: list[float] = []
-    for a, b in zip(stations[:-1], stations[1:]):
-        ip = int(beam._piece_index(np.array([0.5 * (a + b)]))[0])
-        xa, xb = a - x0s[ip], b - x0s[ip]
+    for ip, a, b, xa, xb in segs:
         n = max(1, int(n_sub(ip, xa, xb)))
         pts = np.linspace(a, b, n + 1)
         node_list.extend(pts[1:])

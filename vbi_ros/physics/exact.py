@@ -38,10 +38,14 @@ from vbi_ros.physics._members import (
     haunch_raw_basis,
     uniform_fundamental,
 )
-from vbi_ros.physics._mesh import assemble_dense, build_mesh, expand
+from vbi_ros.physics._mesh import assemble_dense, build_mesh, count_elements, expand
 from vbi_ros.physics._piecewise import BeamModes, quintic_hermite
 
-__all__ = ["ExactModel", "natural_frequencies", "exact_modes", "evaluate_exact"]
+__all__ = ["ExactModel", "natural_frequencies", "exact_modes", "evaluate_exact", "initial_cap",
+           "member_count", "SAFETY"]
+
+#: default ``safety`` of the member sizing (:class:`ExactModel`)
+SAFETY = 1.5
 
 #: first clamped-clamped frequency parameter of a uniform beam (k L = 4.730...)
 _KL_CC1 = 4.730040744862704
@@ -55,7 +59,7 @@ class ExactModel:
     ``safety * omega_cap`` (a Rayleigh bound with the member's minimum EI and maximum m).
     """
 
-    def __init__(self, beam, omega_cap: float, safety: float = 1.5):
+    def __init__(self, beam, omega_cap: float, safety: float = SAFETY):
         self.beam = beam
         self.omega_cap = float(omega_cap)
         for i, p in enumerate(beam.pieces):
@@ -63,12 +67,7 @@ class ExactModel:
                 raise InputError(f"the exact method handles uniform and parabolic-haunch pieces; "
                                  f"piece {i} is {p.kind!r}: use method='fe'")
 
-        def n_sub(ip, xa, xb):
-            ei_min, _, _, m_max = beam.pieces[ip].bounds(xa, xb)
-            le_max = _KL_CC1 * (ei_min / m_max) ** 0.25 / math.sqrt(safety * self.omega_cap)
-            return math.ceil((xb - xa) / le_max * (1 + 1e-12))
-
-        self.mesh = mesh = build_mesh(beam, n_sub)
+        self.mesh = mesh = build_mesh(beam, _member_rule(beam, self.omega_cap, safety))
         ne = mesh.n_elem
         kinds = np.array([beam.pieces[i].kind for i in mesh.piece])
         self.uni = np.flatnonzero(kinds == "uniform")
@@ -201,15 +200,36 @@ def _inertia_logdet(A):
     return neg, sign, logdet
 
 
-def _initial_cap(beam, n):
-    ei = np.concatenate([[p.bounds(0.0, p.length)[1]] for p in beam.pieces])
-    m = np.concatenate([[p.bounds(0.0, p.length)[2]] for p in beam.pieces])
-    return ((n + 1) * math.pi / beam.length) ** 2 * math.sqrt(ei.max() / m.min())
+def _member_rule(beam, omega_cap: float, safety: float):
+    """``n_sub(piece, xi_a, xi_b)``: members of one segment, each no longer than
+    ``k1 (EI_min / m_max)^(1/4) / sqrt(safety omega_cap)`` (k1 = 4.730, clamped-clamped)."""
+    def n_sub(ip, xa, xb):
+        ei_min, _, _, m_max = beam.pieces[ip].bounds(xa, xb)
+        le_max = _KL_CC1 * (ei_min / m_max) ** 0.25 / math.sqrt(safety * omega_cap)
+        return math.ceil((xb - xa) / le_max * (1 + 1e-12))
+    return n_sub
 
 
-def natural_frequencies(beam, n: int, safety: float = 1.5, rtol: float = 1e-14):
+def member_count(beam, omega_cap: float, safety: float = SAFETY) -> int:
+    """Members of the :class:`ExactModel` valid up to ``omega_cap`` (rad/s), counted by its
+    rule without building it (the resource budget asks this)."""
+    return count_elements(beam, _member_rule(beam, float(omega_cap), safety))
+
+
+def initial_cap(beam, n: int) -> float:
+    """The first frequency cap (rad/s) :func:`natural_frequencies` tries for ``n`` modes:
+    ``((n + 1) pi / L)^2 sqrt(EI_max / m_min)``, the (n+1)-th frequency of a simply
+    supported span of the stiffest, lightest section."""
+    bounds = [p.bounds(0.0, p.length) for p in beam.pieces]
+    ei_max = max(b[1] for b in bounds)
+    m_min = min(b[2] for b in bounds)
+    return ((n + 1) * math.pi / beam.length) ** 2 * math.sqrt(ei_max / m_min)
+
+
+
+def natural_frequencies(beam, n: int, safety: float = SAFETY, rtol: float = 1e-14):
     """First ``n`` natural circular frequencies (rad/s) and the model used to find them."""
-    cap = _initial_cap(beam, n)
+    cap = initial_cap(beam, n)
     for _ in range(60):
         model = ExactModel(beam, cap, safety)
         if model.count(cap)[0] >= n:
@@ -254,7 +274,7 @@ def natural_frequencies(beam, n: int, safety: float = 1.5, rtol: float = 1e-14):
     return np.array(roots[:n]), model
 
 
-def exact_modes(beam, n_modes: int, safety: float = 1.5, table_kh: float = 0.08) -> BeamModes:
+def exact_modes(beam, n_modes: int, safety: float = SAFETY, table_kh: float = 0.08) -> BeamModes:
     """Exact first ``n_modes`` modes of ``beam`` as a :class:`BeamModes` (method "exact").
 
     ``table_kh``: fast-evaluation table spacing as a fraction of the local wavelength/2pi of

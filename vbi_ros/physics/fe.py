@@ -17,10 +17,15 @@ import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
 from vbi_ros.errors import InputError
-from vbi_ros.physics._mesh import add_springs, build_mesh, expand
+from vbi_ros.physics._mesh import add_springs, build_mesh, count_elements, expand
 from vbi_ros.physics._piecewise import BeamModes
 
-__all__ = ["element_matrices", "fe_modes"]
+__all__ = ["element_matrices", "fe_modes", "element_count", "MAX_KH", "MIN_PER_SEGMENT"]
+
+#: defaults of :func:`fe_modes`: element length * k at the highest mode, and the fewest
+#: elements between two stations
+MAX_KH = 0.1
+MIN_PER_SEGMENT = 2
 
 _GX, _GW = np.polynomial.legendre.leggauss(6)
 _S = 0.5 * (_GX + 1.0)
@@ -71,8 +76,9 @@ def _assemble_sparse(mesh, ke, springs):
     return A[f][:, f]
 
 
-def _mesh_for(beam, omega_max, max_kh, min_per_segment, max_element_length=None,
-              elements_per_piece=1):
+def _element_rule(beam, omega_max, max_kh, min_per_segment, max_element_length=None,
+                  elements_per_piece=1):
+    """``n_sub(piece, xi_a, xi_b)``: the elements of one mesh segment (see :func:`fe_modes`)."""
     def n_sub(ip, xa, xb):
         piece = beam.pieces[ip]
         ei_min, _, _, m_max = piece.bounds(xa, xb)
@@ -82,7 +88,26 @@ def _mesh_for(beam, omega_max, max_kh, min_per_segment, max_element_length=None,
         if max_element_length is not None:
             n = max(n, math.ceil((xb - xa) / max_element_length - 1e-9))
         return n
-    return build_mesh(beam, n_sub)
+    return n_sub
+
+
+def _mesh_for(beam, omega_max, max_kh, min_per_segment, max_element_length=None,
+              elements_per_piece=1):
+    return build_mesh(beam, _element_rule(beam, omega_max, max_kh, min_per_segment,
+                                          max_element_length, elements_per_piece))
+
+
+def element_count(beam, omega_max: float, max_kh: float = MAX_KH,
+                  min_per_segment: int = MIN_PER_SEGMENT,
+                  max_element_length: float | None = None, elements_per_piece: int = 1) -> int:
+    """Elements of the mesh :func:`fe_modes` builds for modes up to ``omega_max`` (rad/s),
+    counted by the same rule without building it (cheap: a few section evaluations per
+    segment). ``fe_modes`` takes ``omega_max`` from a coarse first pass; an estimate (e.g.
+    :func:`vbi_ros.physics.exact.initial_cap`) gives the order of the mesh before any
+    solve (the resource budget)."""
+    return count_elements(beam, _element_rule(beam, float(omega_max), max_kh,
+                                              int(min_per_segment), max_element_length,
+                                              int(elements_per_piece)))
 
 
 def _solve(beam, mesh, n):
@@ -148,7 +173,7 @@ def _rayleigh(beam, mesh, q, coefs):
     return np.sqrt(U / T)
 
 
-def fe_modes(beam, n_modes: int, max_kh: float = 0.1, min_per_segment: int = 2,
+def fe_modes(beam, n_modes: int, max_kh: float = MAX_KH, min_per_segment: int = MIN_PER_SEGMENT,
              max_element_length: float | None = None, elements_per_piece: int = 1) -> BeamModes:
     """First ``n_modes`` modes of ``beam`` by Hermite FE, as :class:`BeamModes` (method "fe").
 

@@ -85,31 +85,32 @@ def _finite(x: float) -> float:
     return x if math.isfinite(x) else float("inf")
 
 
-def _exact_elements(scn) -> float:
-    """Members of the exact method's mesh (as :class:`vbi_ros.physics.exact.ExactModel`
-    sizes them for its first frequency cap): each piece cut into members no longer than
-    k1 (EI_min / m_max)^(1/4) / sqrt(1.5 omega_cap), k1 = 4.73 (clamped-clamped), with
-    omega_cap = ((n + 1) pi / L)^2 sqrt(EI_max / m_min) over the whole deck."""
-    br = scn.bridge
-    ends = []
-    for p in br.pieces:
-        xs = (0.0, 0.5 * p.length, p.length)
-        ends.append(([p.EI_at(x) for x in xs], [p.mass_at(x) for x in xs], p.length))
+def _mesh_dofs(scn, beam=None) -> float:
+    """DOFs of the modal analysis's mesh, as physics sizes it (asked, not re-derived):
+    :func:`vbi_ros.physics.exact.member_count` for the exact method's first frequency cap,
+    :func:`vbi_ros.physics.fe.element_count` for the FE mesh at that cap (its real
+    ``omega_max`` comes from a coarse solve); two per node plus one per crack. ``beam``:
+    the scenario's physics beam if already built (else built here; a physics refusal is
+    the user's error it always was, raised as such)."""
+    # here: physics loads numpy, which `--help` never needs
+    from vbi_ros.physics import exact, fe
+    from vbi_ros.sim.build import build_beam, modal_options
+    if beam is None:
+        beam = build_beam(scn)
     try:
-        ei_max = max(max(e) for e, _, _ in ends)
-        m_min = min(min(m) for _, m, _ in ends)
-        cap = ((br.n_modes + 1) * math.pi / br.length) ** 2 * math.sqrt(ei_max / m_min)
-        total = len(scn.cracks) + len(br.supports)
-        for ei, m, length in ends:
-            le_max = 4.730040744862704 * (min(ei) / max(m)) ** 0.25 / math.sqrt(1.5 * cap)
-            total += math.ceil(length / le_max)
-        return _finite(float(total))
-    except (ArithmeticError, ValueError):
+        cap = exact.initial_cap(beam, scn.bridge.n_modes)
+        if scn.bridge.modal_method == "fe":
+            n_el = fe.element_count(beam, cap, **modal_options(scn))
+        else:
+            n_el = exact.member_count(beam, cap)
+    except (ArithmeticError, ValueError):   # a cap that overflows: beyond any limit
         return float("inf")
+    return _finite(2.0 * (n_el + 1) + len(beam.cracks))
 
 
-def estimate(scn) -> Estimate:
-    """The cost of running ``scn`` (a validated Scenario) to its end."""
+def estimate(scn, beam=None) -> Estimate:
+    """The cost of running ``scn`` (a validated Scenario) to its end; ``beam``: its physics
+    beam (:func:`vbi_ros.sim.build.build_beam`) if the caller has it."""
     br = scn.bridge
     n = br.n_modes
     try:
@@ -119,13 +120,11 @@ def estimate(scn) -> Estimate:
     dt = float(scn.solver.dt)
     steps = _finite(duration / dt) if dt > 0 else float("inf")
     extra = max(0, len(br.pieces) - 1) + len(scn.cracks)
+    dof = _mesh_dofs(scn, beam)
     if br.modal_method == "fe":
-        n_el = sum(br.fe.elements(p.length) for p in br.pieces) + len(scn.cracks)
-        dof = 2.0 * (n_el + 1)
         modal = 4 * 8.0 * dof * dof + MODAL_BYTES_PER_MODE2 * n * n
         modal_s = 3e-9 * dof ** 3 + 1e-3 * n
     else:
-        dof = 2.0 * (_exact_elements(scn) + 1)
         # the dense dynamic-stiffness matrix (a few copies) and the tabulated mode shapes
         modal = 4 * 8.0 * dof * dof + MODAL_BYTES_PER_MODE2 * n * n * (1 + extra / 4)
         modal_s = MODAL_SECONDS_PER_MODE2 * n * n * (1 + extra / 4) \
@@ -168,12 +167,14 @@ def estimate(scn) -> Estimate:
                     what)
 
 
-def check(scn, *, npz: bool = False, bag: bool = False, lim: Limits | None = None) -> Estimate:
+def check(scn, *, npz: bool = False, bag: bool = False, lim: Limits | None = None,
+          beam=None) -> Estimate:
     """:func:`estimate` of ``scn``, refused with :class:`ResourceError` (one line: the
     estimate, the limit, the flag) if over a limit. ``npz``/``bag``: the run also writes
-    that output (a ``.npz`` is held in memory while collected)."""
+    that output (a ``.npz`` is held in memory while collected); ``beam``: as for
+    :func:`estimate`."""
     lim = lim or _limits
-    est = estimate(scn)
+    est = estimate(scn, beam)
     if getattr(scn, "unbounded", False):
         # runs until stopped (the sim node): it streams, only the working set is bounded
         if not est.run_bytes <= lim.max_memory:

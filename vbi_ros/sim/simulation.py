@@ -280,14 +280,14 @@ class Simulation:
     def __init__(self, scenario: sc.Scenario, seed: int | None = None):
         self.scenario = scenario
         self.name = scenario.name or "scenario"
+        with _located(self.name, "bridge"):
+            self.beam = build.build_beam(scenario)
         # the cost first: nothing is allocated for a run that cannot fit (budget.Limits)
-        self.estimate = budget.check(scenario)
+        self.estimate = budget.check(scenario, beam=self.beam)
         self.dt = float(scenario.solver.dt)
         self.epoch = float(scenario.output.epoch)
         self.duration = float(scenario.duration_s)
         self.n_steps = int(scenario.n_steps)
-        with _located(self.name, "bridge"):
-            self.beam = build.build_beam(scenario)
         br = scenario.bridge
         if self.estimate.modal_seconds >= 5.0 and _MODES.get(_modes_key(scenario)) is None:
             budget.notify(f"modal analysis: {br.n_modes} modes ({br.modal_method} method, "

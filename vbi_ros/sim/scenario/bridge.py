@@ -175,15 +175,12 @@ class Support(_Model):
 
 
 class FEMesh(_Model):
-    """Finite-element mesh (modal_method fe): each piece gets
-    max(elements_per_piece, ceil(length/max_element_length)) Hermite beam elements."""
+    """Finite-element mesh (modal_method fe): Hermite beam elements no longer than
+    max_element_length, at least elements_per_piece per piece, and fine enough for the
+    highest mode (the mesh rule is physics': vbi_ros.physics.fe)."""
 
     elements_per_piece: Int = Field(default=4, ge=1, description="Minimum elements per piece.")
     max_element_length: Float = Field(default=0.5, gt=0, description="Largest element length, m.")
-
-    def elements(self, length: float) -> int:
-        """Number of elements for a piece of this length (m)."""
-        return max(self.elements_per_piece, math.ceil(length / self.max_element_length - 1e-9))
 
 
 Damping = Annotated[
