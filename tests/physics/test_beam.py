@@ -121,3 +121,13 @@ def test_with_cracks_and_intact_keep_geometry():
     assert math.isclose(b.with_cracks([Crack(4.0, flexibility=0.1)]).cracks[0].x, 4.0)
     d = b.describe()
     assert d["length"] == 10.0 and d["cracks"][0]["x"] == 3.0 and len(d["supports"]) == 2
+
+
+def test_crack_just_left_of_an_ei_step_is_refused():
+    # within the beam's tolerance (1e-9 L) on either side of the step: the same place
+    stepped = [UniformPiece(5.0, 1e8, 100.0, section_height=1.0),
+               UniformPiece(5.0, 2e8, 100.0, section_height=1.0)]
+    for x in (5.0 - 4e-9, 5.0, 5.0 + 4e-9):
+        with pytest.raises(ValueError, match="on a section change"):
+            Beam(stepped, [0.0, 10.0], [Crack(x, flexibility=0.1)])
+    Beam(stepped, [0.0, 10.0], [Crack(5.0 - 2e-8, flexibility=0.1)])   # beyond it: a crack

@@ -262,3 +262,233 @@ def test_tabulated_first_station_within_tolerance_builds():
     assert s.bridge.total_mass() == scenario(bridge={
         "pieces": [PIECES[3]], "supports": [{"x": 0.0}, {"x": 10.0}],
         "modal_method": "fe"}).bridge.total_mass()
+
+
+# ------------------------------------------------------------------------------ crack positions
+
+# two sections (a height and EI jump at x = 30 m) on three supports
+STEPPED = {"pieces": [{"type": "rectangular", "length": 30.0, "E": 3e10, "rho": 2500.0,
+                       "b": 5.0, "h": 1.0},
+                      {"type": "rectangular", "length": 20.0, "E": 3e10, "rho": 2500.0,
+                       "b": 5.0, "h": 1.2}],
+           "supports": [{"x": 0.0}, {"x": 25.0}, {"x": 50.0}]}
+
+
+def stepped(**parts):
+    return sc.scenario_from_dict({"bridge": STEPPED, "solver": {"duration": 1.0}, **parts})
+
+
+def stepped_problems(**parts):
+    with pytest.raises(sc.ScenarioError) as e:
+        stepped(**parts)
+    return e.value.problems
+
+
+def physics_refusal(xs):
+    """The physics Beam's refusal of cracks at ``xs`` on the STEPPED deck: (field, detail)."""
+    br = sc.Bridge(**STEPPED)
+    with pytest.raises(pcrack.CrackError) as e:
+        pb.Beam([p.physics() for p in br.pieces], [s.physics() for s in br.supports],
+                [pcrack.Crack(x, depth=0.1) for x in xs])
+    return e.value.field, e.value.detail
+
+
+@pytest.mark.parametrize("xs", [[0.0], [50.0], [60.0], [-3.0], [25.0], [30.0], [10.0, 10.0]],
+                         ids=["left-end", "right-end", "beyond", "negative", "support",
+                              "section-change", "duplicate"])
+def test_crack_position_rules_are_the_physics_rules(xs):
+    field, detail = physics_refusal(xs)
+    i = len(xs) - 1
+    # the scenario's answer is the physics answer, located at the crack's field
+    assert stepped_problems(cracks=[{"x": x, "depth": 0.1} for x in xs]) == [
+        f"cracks[{i}].{field}: {detail}"]
+    # ... and a damage schedule at the same place gets the same rule and the same line
+    if len(xs) == 1:
+        assert stepped_problems(damage={"cracks": [{"x": xs[0], "times": [0.5],
+                                                    "depths": [0.1]}]}) == [
+            f"damage.cracks[0].{field}: {detail}"]
+
+
+def test_section_change_is_physics_rule_ei_or_height():
+    # physics says where the section jumps: a height jump and an EI jump alike
+    br = sc.Bridge(**STEPPED)
+    assert pb.section_changes([p.physics() for p in br.pieces]) == [
+        (30.0, "height 1 / 1.2 m, EI 1.25e+10 / 2.16e+10 N m^2")]
+    same_h = [pb.UniformPiece(5.0, 1e8, 100.0, section_height=1.0),
+              pb.UniformPiece(5.0, 2e8, 100.0, section_height=1.0)]
+    assert pb.section_changes(same_h) == [(5.0, "EI 1e+08 / 2e+08 N m^2")]
+    # an EI jump at equal heights (another modulus) is refused by the scenario too, now
+    d = {"bridge": {"pieces": [STEPPED["pieces"][0], {**STEPPED["pieces"][0], "E": 4e10}],
+                    "supports": [{"x": 0.0}, {"x": 60.0}]},
+         "solver": {"duration": 1.0}, "cracks": [{"x": 30.0, "depth": 0.1}]}
+    with pytest.raises(sc.ScenarioError) as e:
+        sc.scenario_from_dict(d)
+    assert e.value.problems == ["cracks[0].x: 30 m is on a section change (EI 1.25e+10 / "
+                                "1.66667e+10 N m^2): the crack's depth ratio and spring are "
+                                "ambiguous; move it off"]
+
+
+def test_the_scenario_asks_the_position_rule_with_its_tolerance(monkeypatch):
+    # 5e-7 m off the pier: the same place to the scenario (POSITION_TOL = 1e-6 m), not to
+    # the physics default (1e-9 L = 5e-8 m): the rule is one, the tolerance the caller's
+    x = 25.0 + 5e-7
+    assert stepped_problems(cracks=[{"x": x, "depth": 0.1}]) == [
+        f"cracks[0].x: {x:g} m is on the support at x = 25 m; move the crack off the support"]
+    pcrack.check_position(x, 50.0, [0.0, 25.0, 50.0])              # physics' own tolerance
+    with pytest.raises(pcrack.CrackError):
+        pcrack.check_position(x, 50.0, [0.0, 25.0, 50.0], tol=sc.POSITION_TOL)
+    # a tolerance never narrower than physics' own
+    assert pcrack.position_tol(50.0, 1e-12) == pcrack.POSITION_RTOL * 50.0
+    # a physics-side change of the rule is what the scenario applies, for cracks and for
+    # damage schedules alike
+    monkeypatch.setattr(pcrack, "POSITION_RTOL", 1e-3)              # 5 cm on 50 m
+    assert stepped_problems(cracks=[{"x": 10.0, "depth": 0.1}, {"x": 10.04, "depth": 0.1}]) \
+        == ["cracks[1].x: 10.04 m duplicates the crack at x = 10 m"]
+    assert stepped_problems(damage={"cracks": [{"x": 25.03, "times": [0.5],
+                                                "depths": [0.1]}]}) == [
+        "damage.cracks[0].x: 25.03 m is on the support at x = 25 m; move the crack off the "
+        "support"]
+
+
+# ------------------------------------------------------------------------------ supports
+
+
+@pytest.mark.parametrize("support", [
+    {"x": 0.0, "type": "spring"},
+    {"x": 0.0, "type": "pinned", "k": 1e6},
+    {"x": 0.0, "type": "fixed", "k_rot": 1e6},
+], ids=["spring-without-k", "pinned-with-k", "fixed-with-k_rot"])
+def test_support_rules_are_the_physics_rules(support):
+    with pytest.raises(ValueError) as e:
+        pb.Support(support["x"], support["type"], k=support.get("k"),
+                   k_rot=support.get("k_rot"))
+    with pytest.raises(sc.ScenarioError) as s:
+        scenario(bridge={**BRIDGE, "supports": [support, {"x": 50.0}]})
+    assert s.value.problems == [f"bridge.supports[0]: {e.value}"]
+
+
+def test_support_kinds_are_the_physics_kinds(monkeypatch):
+    import typing
+    assert sc.Support.model_fields["type"].annotation is pb.SupportKind
+    assert typing.get_args(pb.SupportKind) == pb.SUPPORT_KINDS
+    schema = sc.json_schema()["$defs"]["Support"]["properties"]["type"]
+    assert tuple(schema["enum"]) == pb.SUPPORT_KINDS
+
+    class Stiffer(pb.Support):                      # a physics-side rule change ...
+        def __post_init__(self):
+            super().__post_init__()
+            if self.k is not None and self.k < 1e3:
+                raise pb.InputError(f"spring support at x={self.x:g} m: k is implausibly soft")
+    monkeypatch.setattr(pb, "Support", Stiffer)
+    with pytest.raises(sc.ScenarioError) as e:     # ... is what the scenario applies
+        scenario(bridge={**BRIDGE, "supports": [{"x": 0.0, "type": "spring", "k": 10.0},
+                                                {"x": 50.0}]})
+    assert e.value.problems == ["bridge.supports[0]: spring support at x=0 m: k is "
+                                "implausibly soft"]
+
+
+# ------------------------------------------------------------------------------ tabulated tables
+
+TABLE = {"type": "tabulated", "length": 10.0, "E": 1e10, "rho": 2000.0}
+
+
+@pytest.mark.parametrize("s, h, b", [
+    ([0.0, 5.0, 9.0], [1.0, 1.0, 1.0], 1.0),          # does not reach the length
+    ([0.5, 5.0, 10.0], [1.0, 1.0, 1.0], 1.0),         # does not start at 0
+    ([0.0, 5.0, 5.0, 10.0], [1.0] * 4, 1.0),          # not increasing
+    ([0.0, 10.0], [1.0, 1.0, 1.0], 1.0),              # a height too many
+    ([0.0, 5.0, 10.0], [1.0, 1.0, 1.0], [1.0, 2.0]),  # widths neither one nor per station
+], ids=["short", "late-start", "not-increasing", "heights", "widths"])
+def test_tabulated_table_rules_are_the_physics_rules(s, h, b):
+    with pytest.raises(ValueError) as e:
+        pb.tabulated_table(s, h, b, TABLE["length"], sc.POSITION_TOL, names=("s", "h", "b"))
+    with pytest.raises(sc.ScenarioError) as got:
+        scenario(bridge={"pieces": [{**TABLE, "s": s, "h": h, "b": b}],
+                         "supports": [{"x": 0.0}, {"x": 10.0}], "modal_method": "fe"})
+    assert got.value.problems == [f"bridge.pieces[0]: {e.value}"]
+    # the physics piece applies the same rule (its own names, exact 0 start, no length)
+    if s[-1] == TABLE["length"] and len(h) == len(s) and not isinstance(b, list):
+        with pytest.raises(ValueError, match="^tabulated piece: xi must"):
+            pb.TabulatedPiece(s, h, [b] * len(s), TABLE["E"], TABLE["rho"])
+
+
+def test_a_physics_table_rule_edit_reaches_the_scenario(monkeypatch):
+    real = pb.tabulated_table
+
+    def at_most_three(stations, *a, names=("xi", "heights", "widths"), **k):
+        if len(stations) > 3:
+            raise pb.InputError(f"{names[0]} has more than 3 stations")
+        return real(stations, *a, names=names, **k)
+    monkeypatch.setattr(pb, "tabulated_table", at_most_three)
+    with pytest.raises(sc.ScenarioError) as e:
+        scenario(bridge={"pieces": [{**TABLE, "s": [0, 2, 5, 10], "h": [1, 1, 1, 1], "b": 1}],
+                         "supports": [{"x": 0.0}, {"x": 10.0}], "modal_method": "fe"})
+    assert e.value.problems == ["bridge.pieces[0]: s has more than 3 stations"]
+
+
+# ------------------------------------------------------------------------------ mesh size
+
+
+@pytest.mark.parametrize("method", ["exact", "fe"])
+def test_budget_mesh_size_is_the_physics_count(method, monkeypatch):
+    from vbi_ros.physics import exact, fe
+    from vbi_ros.sim import budget
+    from vbi_ros.sim.build import build_beam, modal_options
+    s = sc.load_scenario("paper-ex3-3cracks", [f"bridge.modal_method={method}"])
+    beam = build_beam(s)
+    cap = exact.initial_cap(beam, s.bridge.n_modes)
+    if method == "exact":
+        n = exact.member_count(beam, cap)
+        assert n == exact.ExactModel(beam, cap).mesh.n_elem          # the mesh it sizes
+    else:
+        opts = modal_options(s)
+        n = fe.element_count(beam, cap, **opts)
+        assert n == fe._mesh_for(beam, cap, fe.MAX_KH, fe.MIN_PER_SEGMENT, **opts).n_elem
+        # the count is the mesh's at any omega (fe_modes takes it from a coarse solve)
+        for w in (1.0, 0.1 * cap, 3.0 * cap):
+            assert fe.element_count(beam, w, **opts) == fe._mesh_for(
+                beam, w, fe.MAX_KH, fe.MIN_PER_SEGMENT, **opts).n_elem
+    assert budget._mesh_dofs(s) == 2.0 * (n + 1) + len(s.cracks)
+    assert budget._mesh_dofs(s, beam) == budget._mesh_dofs(s)
+    # a physics-side change of the mesh rule is what the budget estimates
+    before = budget.estimate(s).modal_bytes
+    monkeypatch.setattr(exact if method == "exact" else fe,
+                        "member_count" if method == "exact" else "element_count",
+                        lambda *a, **k: 10 * n)
+    assert budget._mesh_dofs(s) == 2.0 * (10 * n + 1) + len(s.cracks)
+    assert budget.estimate(s).modal_bytes > before
+
+
+def test_fe_modes_mesh_is_counted_by_the_same_rule():
+    # the count at the coarse pass's omega (what fe_modes sizes its mesh with) is the
+    # number of elements of the mesh fe_modes built
+    from vbi_ros.physics import fe
+    from vbi_ros.sim.build import build_beam
+    b = build_beam(sc.load_scenario("paper-ex3-3cracks"))
+    modes = fe.fe_modes(b, 4, max_element_length=2.0, elements_per_piece=3)
+    coarse = fe._solve(b, fe._mesh_for(b, 1.0, 1.0, max(8, 4 + 2)), 4)[0]
+    assert modes.info["n_elements"] == fe.element_count(
+        b, float(coarse[-1]), max_element_length=2.0, elements_per_piece=3)
+
+
+# ------------------------------------------------------------------------------ damage depths
+
+
+def test_damage_depth_rules_are_the_crack_rules(monkeypatch):
+    from vbi_ros.physics import damage as pd
+    # a schedule deeper than the section: the same rule and line as a permanent crack
+    (perm,) = problems(cracks=[{"x": 20.0, "depth": 1.0}])
+    (dmg,) = problems(damage={"cracks": [{"x": 20.0, "times": [0.5], "depths": [1.0]}]})
+    assert perm.split(": ", 1)[1] == dmg.split(": ", 1)[1] == (
+        "1 m must be < the section height 1 m at x = 20 m")
+    assert dmg.startswith("damage.cracks[0].depths: ")
+    with pytest.raises(pcrack.CrackError) as e:
+        pd.validate_growth(pd.CrackGrowth.step(20.0, 0.5, 1.0), 1.0, 1.0)
+    assert (e.value.field, e.value.detail) == ("depth", perm.split(": ", 1)[1])
+    # a physics-side change of the crack bounds reaches the schedules (physics and scenario)
+    monkeypatch.setattr(pcrack, "DEPTH_MIN_RATIO", 0.5)
+    with pytest.raises(pcrack.CrackError, match="0.3 m is too shallow to model: below 0.5"):
+        pd.validate_growth(pd.CrackGrowth.linear(20.0, 0.0, 0.5, 0.6, 0.3), 1.0, 1.0)
+    (dmg,) = problems(damage={"cracks": [{"x": 20.0, "times": [0.2, 0.5],
+                                          "depths": [0.3, 0.6]}]})
+    assert dmg.startswith("damage.cracks[0].depths: 0.3 m is too shallow to model: below 0.5")
