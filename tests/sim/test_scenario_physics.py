@@ -431,30 +431,28 @@ def test_a_physics_table_rule_edit_reaches_the_scenario(monkeypatch):
 
 @pytest.mark.parametrize("method", ["exact", "fe"])
 def test_budget_mesh_size_is_the_physics_count(method, monkeypatch):
-    from vbi_ros.physics import exact, fe
+    from vbi_ros.physics import exact, fe, mesh_size
     from vbi_ros.sim import budget
     from vbi_ros.sim.build import build_beam, modal_options
     s = sc.load_scenario("paper-ex3-3cracks", [f"bridge.modal_method={method}"])
     beam = build_beam(s)
-    cap = exact.initial_cap(beam, s.bridge.n_modes)
+    cap = mesh_size.initial_cap(beam, s.bridge.n_modes)
     if method == "exact":
-        n = exact.member_count(beam, cap)
+        n = mesh_size.member_count(beam, cap)
         assert n == exact.ExactModel(beam, cap).mesh.n_elem          # the mesh it sizes
     else:
         opts = modal_options(s)
-        n = fe.element_count(beam, cap, **opts)
-        assert n == fe._mesh_for(beam, cap, fe.MAX_KH, fe.MIN_PER_SEGMENT, **opts).n_elem
         # the count is the mesh's at any omega (fe_modes takes it from a coarse solve)
-        for w in (1.0, 0.1 * cap, 3.0 * cap):
-            assert fe.element_count(beam, w, **opts) == fe._mesh_for(
+        for w in (1.0, 0.1 * cap, cap, 3.0 * cap):
+            assert mesh_size.element_count(beam, w, **opts) == fe._mesh_for(
                 beam, w, fe.MAX_KH, fe.MIN_PER_SEGMENT, **opts).n_elem
+        n = mesh_size.element_count(beam, cap, **opts)
     assert budget._mesh_dofs(s) == 2.0 * (n + 1) + len(s.cracks)
     assert budget._mesh_dofs(s, beam) == budget._mesh_dofs(s)
     # a physics-side change of the mesh rule is what the budget estimates
     before = budget.estimate(s).modal_bytes
-    monkeypatch.setattr(exact if method == "exact" else fe,
-                        "member_count" if method == "exact" else "element_count",
-                        lambda *a, **k: 10 * n)
+    name = "member_count" if method == "exact" else "element_count"
+    monkeypatch.setattr(mesh_size, name, lambda *a, **k: 10 * n)
     assert budget._mesh_dofs(s) == 2.0 * (10 * n + 1) + len(s.cracks)
     assert budget.estimate(s).modal_bytes > before
 
@@ -462,13 +460,25 @@ def test_budget_mesh_size_is_the_physics_count(method, monkeypatch):
 def test_fe_modes_mesh_is_counted_by_the_same_rule():
     # the count at the coarse pass's omega (what fe_modes sizes its mesh with) is the
     # number of elements of the mesh fe_modes built
-    from vbi_ros.physics import fe
+    from vbi_ros.physics import fe, mesh_size
     from vbi_ros.sim.build import build_beam
     b = build_beam(sc.load_scenario("paper-ex3-3cracks"))
     modes = fe.fe_modes(b, 4, max_element_length=2.0, elements_per_piece=3)
     coarse = fe._solve(b, fe._mesh_for(b, 1.0, 1.0, max(8, 4 + 2)), 4)[0]
-    assert modes.info["n_elements"] == fe.element_count(
+    assert modes.info["n_elements"] == mesh_size.element_count(
         b, float(coarse[-1]), max_element_length=2.0, elements_per_piece=3)
+
+
+def test_the_budget_imports_no_modal_solver():
+    # sizing a mesh costs no scipy (a warm run reads its modes from the disk cache)
+    code = ("import sys\n"
+            "from vbi_ros.sim import budget, scenario as sc\n"
+            "budget.estimate(sc.load_scenario('paper-ex3-3cracks'))\n"
+            "print(sorted(m for m in ('vbi_ros.physics.exact', 'vbi_ros.physics.fe',\n"
+            "                         'scipy.sparse', 'scipy.optimize') if m in sys.modules))\n")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         check=True).stdout.strip()
+    assert out == "[]"
 
 
 # ------------------------------------------------------------------------------ damage depths

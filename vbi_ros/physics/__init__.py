@@ -2,5 +2,5 @@
 
 # the public submodules (imported on use, not here)
 __all__ = ["ambient", "beam", "crack", "crossing", "damage", "environment", "exact", "fe",
-           "modal_basis", "newmark", "presets", "roughness", "solver", "static", "traffic",
+           "mesh_size", "modal_basis", "newmark", "presets", "roughness", "solver", "static", "traffic",
            "vehicles"]

@@ -14,13 +14,25 @@ import numpy as np
 from vbi_ros.errors import InputError
 from vbi_ros.physics.modal_basis import ModalBasis
 
-__all__ = ["quintic_hermite", "Pieces", "BeamModes"]
+__all__ = ["quintic_hermite", "upward_flips", "Pieces", "BeamModes"]
 
 
 def _derivative_coefs(c: np.ndarray) -> np.ndarray:
     """Coefficients (n_int, deg, nm) of d/dt of the polynomials c (n_int, deg+1, nm)."""
     p = np.arange(1, c.shape[1])[None, :, None]
     return c[:, 1:, :] * p
+
+
+def upward_flips(w: np.ndarray) -> np.ndarray:
+    """The modes' sign convention (both methods): a mode's first excursion from the left end
+    (its first deflection sample above 1e-3 of its largest) is upward. ``w``: deflections
+    (n_points, n_modes) from the left end; returns which modes to negate (n_modes,) bool."""
+    out = np.zeros(w.shape[1], dtype=bool)
+    for i in range(w.shape[1]):
+        col = w[:, i]
+        j = np.argmax(np.abs(col) > 1e-3 * np.abs(col).max())
+        out[i] = col[j] < 0
+    return out
 
 
 def quintic_hermite(h, f0, f1):

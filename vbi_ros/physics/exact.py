@@ -38,17 +38,12 @@ from vbi_ros.physics._members import (
     haunch_raw_basis,
     uniform_fundamental,
 )
-from vbi_ros.physics._mesh import assemble_dense, build_mesh, count_elements, expand
-from vbi_ros.physics._piecewise import BeamModes, quintic_hermite
+from vbi_ros.physics._mesh import assemble_dense, build_mesh, expand
+from vbi_ros.physics._piecewise import BeamModes, quintic_hermite, upward_flips
+from vbi_ros.physics.mesh_size import SAFETY, initial_cap, member_rule
 
-__all__ = ["ExactModel", "natural_frequencies", "exact_modes", "evaluate_exact", "initial_cap",
-           "member_count", "SAFETY"]
+__all__ = ["ExactModel", "natural_frequencies", "exact_modes", "evaluate_exact"]
 
-#: default ``safety`` of the member sizing (:class:`ExactModel`)
-SAFETY = 1.5
-
-#: first clamped-clamped frequency parameter of a uniform beam (k L = 4.730...)
-_KL_CC1 = 4.730040744862704
 _GAUSS_X, _GAUSS_W = np.polynomial.legendre.leggauss(20)
 
 
@@ -67,7 +62,7 @@ class ExactModel:
                 raise InputError(f"the exact method handles uniform and parabolic-haunch pieces; "
                                  f"piece {i} is {p.kind!r}: use method='fe'")
 
-        self.mesh = mesh = build_mesh(beam, _member_rule(beam, self.omega_cap, safety))
+        self.mesh = mesh = build_mesh(beam, member_rule(beam, self.omega_cap, safety))
         ne = mesh.n_elem
         kinds = np.array([beam.pieces[i].kind for i in mesh.piece])
         self.uni = np.flatnonzero(kinds == "uniform")
@@ -200,33 +195,6 @@ def _inertia_logdet(A):
     return neg, sign, logdet
 
 
-def _member_rule(beam, omega_cap: float, safety: float):
-    """``n_sub(piece, xi_a, xi_b)``: members of one segment, each no longer than
-    ``k1 (EI_min / m_max)^(1/4) / sqrt(safety omega_cap)`` (k1 = 4.730, clamped-clamped)."""
-    def n_sub(ip, xa, xb):
-        ei_min, _, _, m_max = beam.pieces[ip].bounds(xa, xb)
-        le_max = _KL_CC1 * (ei_min / m_max) ** 0.25 / math.sqrt(safety * omega_cap)
-        return math.ceil((xb - xa) / le_max * (1 + 1e-12))
-    return n_sub
-
-
-def member_count(beam, omega_cap: float, safety: float = SAFETY) -> int:
-    """Members of the :class:`ExactModel` valid up to ``omega_cap`` (rad/s), counted by its
-    rule without building it (the resource budget asks this)."""
-    return count_elements(beam, _member_rule(beam, float(omega_cap), safety))
-
-
-def initial_cap(beam, n: int) -> float:
-    """The first frequency cap (rad/s) :func:`natural_frequencies` tries for ``n`` modes:
-    ``((n + 1) pi / L)^2 sqrt(EI_max / m_min)``, the (n+1)-th frequency of a simply
-    supported span of the stiffest, lightest section."""
-    bounds = [p.bounds(0.0, p.length) for p in beam.pieces]
-    ei_max = max(b[1] for b in bounds)
-    m_min = min(b[2] for b in bounds)
-    return ((n + 1) * math.pi / beam.length) ** 2 * math.sqrt(ei_max / m_min)
-
-
-
 def natural_frequencies(beam, n: int, safety: float = SAFETY, rtol: float = 1e-14):
     """First ``n`` natural circular frequencies (rad/s) and the model used to find them."""
     cap = initial_cap(beam, n)
@@ -314,13 +282,9 @@ def exact_modes(beam, n_modes: int, safety: float = SAFETY, table_kh: float = 0.
         S = model.basis(w, xk, 3)                           # (ne, 3, 4, npts)
         vals[:, :, :, i] = np.einsum("edjp,ej->epd", S, coef[:, :, i])
     # deterministic sign: the first excursion from the left end is upward
-    flat = vals[:, :, 0, :].reshape(-1, n_modes)
-    for i in range(n_modes):
-        col = flat[:, i]
-        j = np.argmax(np.abs(col) > 1e-3 * np.abs(col).max())
-        if col[j] < 0:
-            vals[..., i] *= -1.0
-            coef[:, :, i] *= -1.0
+    for j in np.flatnonzero(upward_flips(vals[:, :, 0, :].reshape(-1, n_modes))):
+        vals[..., j] *= -1.0
+        coef[:, :, j] *= -1.0
     f0 = vals[:, :-1].reshape(-1, 3, n_modes)
     f1 = vals[:, 1:].reshape(-1, 3, n_modes)
     h = np.repeat(mesh.le / n_tab, n_tab)

@@ -9,23 +9,17 @@ The mesh is chosen so that ``k h <= max_kh`` everywhere for the highest requeste
 """
 from __future__ import annotations
 
-import math
-
 import numpy as np
 import scipy.linalg as sla
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
 from vbi_ros.errors import InputError
-from vbi_ros.physics._mesh import add_springs, build_mesh, count_elements, expand
-from vbi_ros.physics._piecewise import BeamModes
+from vbi_ros.physics._mesh import add_springs, build_mesh, expand
+from vbi_ros.physics._piecewise import BeamModes, upward_flips
+from vbi_ros.physics.mesh_size import MAX_KH, MIN_PER_SEGMENT, element_rule
 
-__all__ = ["element_matrices", "fe_modes", "element_count", "MAX_KH", "MIN_PER_SEGMENT"]
-
-#: defaults of :func:`fe_modes`: element length * k at the highest mode, and the fewest
-#: elements between two stations
-MAX_KH = 0.1
-MIN_PER_SEGMENT = 2
+__all__ = ["element_matrices", "fe_modes"]
 
 _GX, _GW = np.polynomial.legendre.leggauss(6)
 _S = 0.5 * (_GX + 1.0)
@@ -76,38 +70,10 @@ def _assemble_sparse(mesh, ke, springs):
     return A[f][:, f]
 
 
-def _element_rule(beam, omega_max, max_kh, min_per_segment, max_element_length=None,
-                  elements_per_piece=1):
-    """``n_sub(piece, xi_a, xi_b)``: the elements of one mesh segment (see :func:`fe_modes`)."""
-    def n_sub(ip, xa, xb):
-        piece = beam.pieces[ip]
-        ei_min, _, _, m_max = piece.bounds(xa, xb)
-        k = (m_max * omega_max**2 / ei_min) ** 0.25
-        n = max(min_per_segment, math.ceil((xb - xa) * k / max_kh),
-                math.ceil(elements_per_piece * (xb - xa) / piece.length - 1e-9))
-        if max_element_length is not None:
-            n = max(n, math.ceil((xb - xa) / max_element_length - 1e-9))
-        return n
-    return n_sub
-
-
 def _mesh_for(beam, omega_max, max_kh, min_per_segment, max_element_length=None,
               elements_per_piece=1):
-    return build_mesh(beam, _element_rule(beam, omega_max, max_kh, min_per_segment,
-                                          max_element_length, elements_per_piece))
-
-
-def element_count(beam, omega_max: float, max_kh: float = MAX_KH,
-                  min_per_segment: int = MIN_PER_SEGMENT,
-                  max_element_length: float | None = None, elements_per_piece: int = 1) -> int:
-    """Elements of the mesh :func:`fe_modes` builds for modes up to ``omega_max`` (rad/s),
-    counted by the same rule without building it (cheap: a few section evaluations per
-    segment). ``fe_modes`` takes ``omega_max`` from a coarse first pass; an estimate (e.g.
-    :func:`vbi_ros.physics.exact.initial_cap`) gives the order of the mesh before any
-    solve (the resource budget)."""
-    return count_elements(beam, _element_rule(beam, float(omega_max), max_kh,
-                                              int(min_per_segment), max_element_length,
-                                              int(elements_per_piece)))
+    return build_mesh(beam, element_rule(beam, omega_max, max_kh, min_per_segment,
+                                         max_element_length, elements_per_piece))
 
 
 def _solve(beam, mesh, n):
@@ -197,12 +163,8 @@ def fe_modes(beam, n_modes: int, max_kh: float = MAX_KH, min_per_segment: int = 
     q = expand(mesh, vecs)                                       # (n_dof, n)
     de = q[mesh.dofs]                                            # (ne, 4, n)
     # deterministic sign: the first excursion from the left end is upward
-    wn = de[:, 0, :]
-    for i in range(n_modes):
-        col = wn[:, i]
-        j = np.argmax(np.abs(col) > 1e-3 * np.abs(col).max())
-        if col[j] < 0:
-            de[:, :, i] *= -1.0
+    for i in np.flatnonzero(upward_flips(de[:, 0, :])):
+        de[:, :, i] *= -1.0
     # cubic in t = x - x0: w = d0 N1 + d1 N2 + d2 N3 + d3 N4 with s = t/le
     le = mesh.le[:, None]
     d0, d1, d2, d3 = de[:, 0], de[:, 1], de[:, 2], de[:, 3]

@@ -17,7 +17,8 @@ from vbi_ros import _cache
 #: modal solvers)
 _SOURCES = ("vbi_ros.physics._members", "vbi_ros.physics._mesh", "vbi_ros.physics._piecewise",
             "vbi_ros.physics.beam", "vbi_ros.physics.crack", "vbi_ros.physics.exact",
-            "vbi_ros.physics.fe", "vbi_ros.physics.modal_basis", "vbi_ros.physics.static",
+            "vbi_ros.physics.fe", "vbi_ros.physics.mesh_size", "vbi_ros.physics.modal_basis",
+            "vbi_ros.physics.static",
             "vbi_ros.physics._residual", "vbi_ros.sim.build",
             "vbi_ros.sim.simulation")
 

@@ -86,23 +86,23 @@ def _finite(x: float) -> float:
 
 
 def _mesh_dofs(scn, beam=None) -> float:
-    """DOFs of the modal analysis's mesh, as physics sizes it (asked, not re-derived):
-    :func:`vbi_ros.physics.exact.member_count` for the exact method's first frequency cap,
-    :func:`vbi_ros.physics.fe.element_count` for the FE mesh at that cap (its real
-    ``omega_max`` comes from a coarse solve); two per node plus one per crack. ``beam``:
-    the scenario's physics beam if already built (else built here; a physics refusal is
-    the user's error it always was, raised as such)."""
+    """DOFs of the modal analysis's mesh, as physics sizes it (asked, not re-derived;
+    :mod:`vbi_ros.physics.mesh_size`, numpy only): the exact method's members for its first
+    frequency cap, or the FE elements at that cap (the FE's real ``omega_max`` comes from a
+    coarse solve); two per node plus one per crack. ``beam``: the scenario's physics beam
+    if already built (else built here; a physics refusal is the user's error it always
+    was, raised as such)."""
     # here: physics loads numpy, which `--help` never needs
-    from vbi_ros.physics import exact, fe
+    from vbi_ros.physics import mesh_size
     from vbi_ros.sim.build import build_beam, modal_options
     if beam is None:
         beam = build_beam(scn)
     try:
-        cap = exact.initial_cap(beam, scn.bridge.n_modes)
+        cap = mesh_size.initial_cap(beam, scn.bridge.n_modes)
         if scn.bridge.modal_method == "fe":
-            n_el = fe.element_count(beam, cap, **modal_options(scn))
+            n_el = mesh_size.element_count(beam, cap, **modal_options(scn))
         else:
-            n_el = exact.member_count(beam, cap)
+            n_el = mesh_size.member_count(beam, cap)
     except (ArithmeticError, ValueError):   # a cap that overflows: beyond any limit
         return float("inf")
     return _finite(2.0 * (n_el + 1) + len(beam.cracks))
