@@ -94,9 +94,9 @@ def test_crack_depth_needs_a_height_and_no_step_in_EI():
 
 def test_bad_supports_and_arguments():
     p = [UniformPiece(10.0, 1e8, 100.0)]
-    with pytest.raises(ValueError, match="outside the beam"):
+    with pytest.raises(ValueError, match=r"11 m is outside the bridge \(0 <= x <= 10 m\)"):
         Beam(p, [0.0, 11.0])
-    with pytest.raises(ValueError, match="same place"):
+    with pytest.raises(ValueError, match="10 m duplicates the support at x = 10 m"):
         Beam(p, [0.0, 10.0, 10.0])
     with pytest.raises(ValueError, match="at least one support"):
         Beam(p, [])

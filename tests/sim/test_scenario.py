@@ -268,10 +268,10 @@ def test_support_checks():
     d = minimal()
     d["bridge"]["supports"] = [{"x": 0}, {"x": 25}, {"x": 25}]
     lines = problems(d)
-    assert "bridge.supports[2].x: 25 m duplicates supports[1]" in lines
+    assert "bridge.supports[2].x: 25 m duplicates the support at x = 25 m" in lines
     assert "bridge.supports: no support at the end x = 50 m (both ends need one)" in lines
     d["bridge"]["supports"] = [{"x": 0}, {"x": 50}, {"x": 50.5}]
-    assert problems(d) == ["bridge.supports[2].x: 50.5 m is beyond the bridge end (length 50 m)"]
+    assert problems(d) == ["bridge.supports[2].x: 50.5 m is outside the bridge (0 <= x <= 50 m)"]
     d["bridge"]["supports"] = [{"x": 0}, {"x": 25, "type": "spring", "k": 1e7, "k_rot": 1e8},
                                {"x": 50, "type": "fixed"}]
     d["cracks"] = [{"x": 25, "depth": 0.2}]

@@ -367,6 +367,23 @@ def test_support_rules_are_the_physics_rules(support):
     assert s.value.problems == [f"bridge.supports[0]: {e.value}"]
 
 
+@pytest.mark.parametrize("xs", [[0.0, 50.0, 50.5], [0.0, 20.0, 20.0, 50.0],
+                                [0.0, 20.0, 20.0 + 5e-7, 50.0]],
+                         ids=["beyond", "duplicate", "duplicate-to-POSITION_TOL"])
+def test_support_positions_are_the_physics_rule(xs):
+    br = sc.Bridge(pieces=BRIDGE["pieces"], supports=[{"x": x} for x in xs])
+    i = len(xs) - 1 if xs[-1] > 50.0 else 2
+    with pytest.raises(pb.SupportError) as e:   # physics, with the scenario's tolerance
+        pb.check_support_position(xs[i], br.length, xs[:i], tol=sc.POSITION_TOL)
+    assert problems(bridge={**BRIDGE, "supports": [{"x": x} for x in xs]}) == [
+        f"bridge.supports[{i}].x: {e.value.detail}"]
+    if xs[i] > 50.0 or abs(xs[i] - xs[i - 1]) <= pcrack.position_tol(br.length):
+        # ... and so does the Beam (with its own tolerance), in the same words
+        with pytest.raises(pb.SupportError, match=e.value.detail.replace("(", r"\(")
+                           .replace(")", r"\)")):
+            pb.Beam([p.physics() for p in br.pieces], xs)
+
+
 def test_support_kinds_are_the_physics_kinds(monkeypatch):
     import typing
     assert sc.Support.model_fields["type"].annotation is pb.SupportKind

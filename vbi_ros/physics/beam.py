@@ -17,12 +17,13 @@ from typing import Literal, get_args
 import numpy as np
 
 from vbi_ros.errors import InputError
-from vbi_ros.physics.crack import Crack, check_position
+from vbi_ros.physics.crack import Crack, check_position, position_tol
 from vbi_ros.physics.crack import check_depth as check_crack_depth
 from vbi_ros.physics.crack import flexibility as crack_flexibility
 
 __all__ = ["Piece", "UniformPiece", "HaunchPiece", "TabulatedPiece", "tabulated_table",
-           "SupportKind", "SUPPORT_KINDS", "Support", "section_changes", "Beam"]
+           "SupportKind", "SUPPORT_KINDS", "Support", "SupportError", "check_support_position",
+           "section_changes", "Beam"]
 
 
 def _pos(name: str, value) -> float:
@@ -351,6 +352,29 @@ class Support:
                              f"support, not {self.kind!r}")
 
 
+class SupportError(InputError):
+    """A support position the beam cannot take: ``detail`` says what is wrong and what is
+    allowed (it starts with the value), ``x`` (m) is where the support is."""
+
+    def __init__(self, x: float, detail: str):
+        self.x, self.detail = x, detail
+        super().__init__(f"support at x={x:g} m: position {detail}")
+
+
+def check_support_position(x: float, length: float, others: Sequence[float] = (),
+                           tol: float | None = None) -> None:
+    """Raise :class:`SupportError` unless a support can sit at ``x`` (m) on a beam ``length``
+    (m) long that has supports at ``others`` (m): on the beam, and not where another is,
+    each to within :func:`vbi_ros.physics.crack.position_tol` ``(length, tol)`` (the rule
+    :class:`Beam` and the scenario both ask)."""
+    t = position_tol(length, tol)
+    if not (math.isfinite(x) and -t <= x <= length + t):
+        raise SupportError(x, f"{x:g} m is outside the bridge (0 <= x <= {length:g} m)")
+    for o in others:
+        if abs(o - x) <= t:
+            raise SupportError(x, f"{x:g} m duplicates the support at x = {o:g} m")
+
+
 def section_changes(pieces: Sequence[Piece], rtol: float = 1e-9) -> list[tuple[float, str]]:
     """The piece boundaries (m from the beam's left end) where the section jumps: ``EI`` or
     the section height (where both sides know it) differ by more than ``rtol`` relative;
@@ -395,21 +419,15 @@ class Beam:
         self.crack_variant = crack_variant
         self._x0 = np.concatenate([[0.0], np.cumsum([p.length for p in pieces])])
         self.length = float(self._x0[-1])
-        tol = 1e-9 * self.length
 
-        specs = []
+        specs: list[Support] = []
         for s in supports:
             s = s if isinstance(s, Support) else Support(float(s))
-            if not (-tol <= s.x <= self.length + tol):
-                raise InputError(f"support at x={s.x:g} m is outside the beam [0, "
-                                 f"{self.length:g}] m")
+            check_support_position(s.x, self.length, [o.x for o in specs])
             specs.append(replace(s, x=min(max(s.x, 0.0), self.length)))
         specs.sort(key=lambda s: s.x)
         if not specs:
             raise InputError("a beam needs at least one support")
-        for a, b in zip(specs, specs[1:]):
-            if b.x - a.x <= tol:
-                raise InputError(f"two supports at the same place x={a.x:g} m")
         self.support_specs = tuple(specs)
         #: the piece boundaries where the section jumps, with what jumps (no crack there)
         self.section_changes = tuple(section_changes(self.pieces))

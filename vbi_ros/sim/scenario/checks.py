@@ -105,16 +105,14 @@ def _bridge(scn: Scenario, errs: list[InitErrorDetails]) -> None:
             errs.append(_semantic(("bridge", "pieces", imin), f"section height {hmin:g} m "
                                   f"is less than 1/{MAX_HEIGHT_VARIATION:g} of the deepest "
                                   f"section ({hmax:g} m)"))
-    # supports
+    # supports: the position rule is physics' (beam.check_support_position), asked with
+    # POSITION_TOL; that both ends have one is the scenario's own layout rule
     xs = [s.x for s in br.supports]
     for i, s in enumerate(br.supports):
-        if s.x > L + tol:
-            errs.append(_semantic(("bridge", "supports", i, "x"),
-                                  f"{s.x:g} m is beyond the bridge end (length {L:g} m)", s.x))
-        for j in range(i):
-            if abs(xs[j] - s.x) <= tol:
-                errs.append(_semantic(("bridge", "supports", i, "x"),
-                                      f"{s.x:g} m duplicates supports[{j}]", s.x))
+        try:
+            pb.check_support_position(s.x, L, xs[:i], tol)
+        except pb.SupportError as exc:
+            errs.append(_semantic(("bridge", "supports", i, "x"), exc.detail, s.x))
     for end in (0.0, L):
         if not any(abs(x - end) <= tol for x in xs):
             errs.append(_semantic(("bridge", "supports"),
