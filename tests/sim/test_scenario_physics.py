@@ -519,3 +519,14 @@ def test_damage_depth_rules_are_the_crack_rules(monkeypatch):
     (dmg,) = problems(damage={"cracks": [{"x": 20.0, "times": [0.2, 0.5],
                                           "depths": [0.3, 0.6]}]})
     assert dmg.startswith("damage.cracks[0].depths: 0.3 m is too shallow to model: below 0.5")
+
+
+def test_slenderness_check_reads_the_physics_heights(monkeypatch):
+    # the heights of the slenderness rules come from the physics section law, not the fields
+    assert problems(bridge={**BRIDGE, "pieces": [PIECES[2]],
+                            "supports": [{"x": 0.0}, {"x": 12.5}]}) == [
+        "bridge.pieces[0]: section height 4.5 m is more than 0.25 of the bridge length "
+        "12.5 m: not a slender (Euler-Bernoulli) beam"]
+    monkeypatch.setattr(pb.UniformPiece, "height", lambda self, xi: np.full(np.shape(xi), 20.0))
+    assert problems() == ["bridge.pieces[0]: section height 20 m is more than 0.25 of the "
+                          "bridge length 50 m: not a slender (Euler-Bernoulli) beam"]

@@ -5,6 +5,7 @@ from __future__ import annotations
 import math
 from typing import TYPE_CHECKING, Any
 
+import numpy as np
 from pydantic import ValidationError
 from pydantic_core import InitErrorDetails, PydanticCustomError
 
@@ -15,7 +16,7 @@ from vbi_ros.physics import damage as pd
 from vbi_ros.physics import environment as pe
 from vbi_ros.physics import newmark
 from vbi_ros.sim import kinds
-from vbi_ros.sim.scenario.bridge import HaunchPiece, RectangularPiece, TabulatedPiece
+from vbi_ros.sim.scenario.bridge import TabulatedPiece
 from vbi_ros.sim.scenario.environment import DailyTemperature
 from vbi_ros.sim.scenario.fields import POSITION_TOL
 from vbi_ros.sim.scenario.run import AfterLastVehicle
@@ -83,6 +84,17 @@ def _pieces(scn: Scenario, errs: list[InitErrorDetails]) -> bool:
     return ok
 
 
+def _heights(piece) -> list[float]:
+    """The section heights (m) of a piece at its ends and knots, from its physics section law
+    (its extremes: every law is monotone or linear between knots); [] if unknown."""
+    try:
+        ph = piece.physics()
+    except ValueError:          # refused: reported at the piece (_pieces)
+        return []
+    h = ph.height(np.concatenate([[0.0], ph.knots(), [ph.length]]))
+    return [] if h is None else [float(v) for v in h]
+
+
 def _bridge(scn: Scenario, errs: list[InitErrorDetails]) -> None:
     br = scn.bridge
     L = br.length
@@ -91,9 +103,7 @@ def _bridge(scn: Scenario, errs: list[InitErrorDetails]) -> None:
     # depth varies within bounds (a 1e-11 m section would need a mesh of 1e11 elements)
     heights = []
     for i, p in enumerate(br.pieces):
-        hs = [p.h] if isinstance(p, RectangularPiece) else [p.h_start, p.h_end] \
-            if isinstance(p, HaunchPiece) else list(p.h) if isinstance(p, TabulatedPiece) \
-            else [p.height] if getattr(p, "height", None) is not None else []
+        hs = _heights(p)
         heights += [(h, i) for h in hs]
         if hs and max(hs) > MAX_DEPTH_RATIO * L:
             errs.append(_semantic(("bridge", "pieces", i), f"section height {max(hs):g} m "
