@@ -274,14 +274,8 @@ STEPPED = {"pieces": [{"type": "rectangular", "length": 30.0, "E": 3e10, "rho": 
            "supports": [{"x": 0.0}, {"x": 25.0}, {"x": 50.0}]}
 
 
-def stepped(**parts):
-    return sc.scenario_from_dict({"bridge": STEPPED, "solver": {"duration": 1.0}, **parts})
-
-
 def stepped_problems(**parts):
-    with pytest.raises(sc.ScenarioError) as e:
-        stepped(**parts)
-    return e.value.problems
+    return problems(bridge=STEPPED, **parts)
 
 
 def physics_refusal(xs):
