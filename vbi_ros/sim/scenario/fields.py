@@ -9,7 +9,9 @@ from pydantic import BaseModel, BeforeValidator, ConfigDict, StringConstraints
 from pydantic_core import PydanticCustomError
 
 #: positions closer than this (m) are "the same place" (crack on a support, duplicate cracks);
-#: far below any physical crack width (the paper's cracks are 0.2 mm wide)
+#: far below any physical crack width (the paper's cracks are 0.2 mm wide). The scenario's
+#: tolerance, passed to the physics position rules (crack.check_position,
+#: beam.check_support_position), which never take less than their own 1e-9 L
 POSITION_TOL = 1e-6
 
 
