@@ -375,6 +375,13 @@ def check_support_position(x: float, length: float, others: Sequence[float] = ()
             raise SupportError(x, f"{x:g} m duplicates the support at x = {o:g} m")
 
 
+def _overflow_inf(f, x: float) -> float:
+    try:
+        return float(f(x))
+    except OverflowError:     # an absurd section (h^3 beyond a float): say inf
+        return math.inf
+
+
 def section_changes(pieces: Sequence[Piece], rtol: float = 1e-9) -> list[tuple[float, str]]:
     """The piece boundaries (m from the beam's left end) where the section jumps: ``EI`` or
     the section height (where both sides know it) differ by more than ``rtol`` relative;
@@ -384,7 +391,7 @@ def section_changes(pieces: Sequence[Piece], rtol: float = 1e-9) -> list[tuple[f
     x0 = np.cumsum([p.length for p in pieces])
     for i in range(1, len(pieces)):
         a, b = pieces[i - 1], pieces[i]
-        ea, eb = float(a.EI(a.length)), float(b.EI(0.0))
+        ea, eb = _overflow_inf(a.EI, a.length), _overflow_inf(b.EI, 0.0)
         ha, hb = a.height(a.length), b.height(0.0)
         what = []
         if ha is not None and hb is not None and abs(float(ha) - float(hb)) > rtol * max(
