@@ -39,12 +39,11 @@ from vbi_ros.physics._members import (
     uniform_fundamental,
 )
 from vbi_ros.physics._mesh import assemble_dense, build_mesh, expand
-from vbi_ros.physics._piecewise import BeamModes, quintic_hermite
+from vbi_ros.physics._piecewise import BeamModes, quintic_hermite, upward_flips
+from vbi_ros.physics.mesh_size import SAFETY, initial_cap, member_rule
 
 __all__ = ["ExactModel", "natural_frequencies", "exact_modes", "evaluate_exact"]
 
-#: first clamped-clamped frequency parameter of a uniform beam (k L = 4.730...)
-_KL_CC1 = 4.730040744862704
 _GAUSS_X, _GAUSS_W = np.polynomial.legendre.leggauss(20)
 
 
@@ -55,7 +54,7 @@ class ExactModel:
     ``safety * omega_cap`` (a Rayleigh bound with the member's minimum EI and maximum m).
     """
 
-    def __init__(self, beam, omega_cap: float, safety: float = 1.5):
+    def __init__(self, beam, omega_cap: float, safety: float = SAFETY):
         self.beam = beam
         self.omega_cap = float(omega_cap)
         for i, p in enumerate(beam.pieces):
@@ -63,12 +62,7 @@ class ExactModel:
                 raise InputError(f"the exact method handles uniform and parabolic-haunch pieces; "
                                  f"piece {i} is {p.kind!r}: use method='fe'")
 
-        def n_sub(ip, xa, xb):
-            ei_min, _, _, m_max = beam.pieces[ip].bounds(xa, xb)
-            le_max = _KL_CC1 * (ei_min / m_max) ** 0.25 / math.sqrt(safety * self.omega_cap)
-            return math.ceil((xb - xa) / le_max * (1 + 1e-12))
-
-        self.mesh = mesh = build_mesh(beam, n_sub)
+        self.mesh = mesh = build_mesh(beam, member_rule(beam, self.omega_cap, safety))
         ne = mesh.n_elem
         kinds = np.array([beam.pieces[i].kind for i in mesh.piece])
         self.uni = np.flatnonzero(kinds == "uniform")
@@ -201,15 +195,9 @@ def _inertia_logdet(A):
     return neg, sign, logdet
 
 
-def _initial_cap(beam, n):
-    ei = np.concatenate([[p.bounds(0.0, p.length)[1]] for p in beam.pieces])
-    m = np.concatenate([[p.bounds(0.0, p.length)[2]] for p in beam.pieces])
-    return ((n + 1) * math.pi / beam.length) ** 2 * math.sqrt(ei.max() / m.min())
-
-
-def natural_frequencies(beam, n: int, safety: float = 1.5, rtol: float = 1e-14):
+def natural_frequencies(beam, n: int, safety: float = SAFETY, rtol: float = 1e-14):
     """First ``n`` natural circular frequencies (rad/s) and the model used to find them."""
-    cap = _initial_cap(beam, n)
+    cap = initial_cap(beam, n)
     for _ in range(60):
         model = ExactModel(beam, cap, safety)
         if model.count(cap)[0] >= n:
@@ -254,7 +242,7 @@ def natural_frequencies(beam, n: int, safety: float = 1.5, rtol: float = 1e-14):
     return np.array(roots[:n]), model
 
 
-def exact_modes(beam, n_modes: int, safety: float = 1.5, table_kh: float = 0.08) -> BeamModes:
+def exact_modes(beam, n_modes: int, safety: float = SAFETY, table_kh: float = 0.08) -> BeamModes:
     """Exact first ``n_modes`` modes of ``beam`` as a :class:`BeamModes` (method "exact").
 
     ``table_kh``: fast-evaluation table spacing as a fraction of the local wavelength/2pi of
@@ -294,13 +282,9 @@ def exact_modes(beam, n_modes: int, safety: float = 1.5, table_kh: float = 0.08)
         S = model.basis(w, xk, 3)                           # (ne, 3, 4, npts)
         vals[:, :, :, i] = np.einsum("edjp,ej->epd", S, coef[:, :, i])
     # deterministic sign: the first excursion from the left end is upward
-    flat = vals[:, :, 0, :].reshape(-1, n_modes)
-    for i in range(n_modes):
-        col = flat[:, i]
-        j = np.argmax(np.abs(col) > 1e-3 * np.abs(col).max())
-        if col[j] < 0:
-            vals[..., i] *= -1.0
-            coef[:, :, i] *= -1.0
+    for j in np.flatnonzero(upward_flips(vals[:, :, 0, :].reshape(-1, n_modes))):
+        vals[..., j] *= -1.0
+        coef[:, :, j] *= -1.0
     f0 = vals[:, :-1].reshape(-1, 3, n_modes)
     f1 = vals[:, 1:].reshape(-1, 3, n_modes)
     h = np.repeat(mesh.le / n_tab, n_tab)

@@ -9,8 +9,6 @@ The mesh is chosen so that ``k h <= max_kh`` everywhere for the highest requeste
 """
 from __future__ import annotations
 
-import math
-
 import numpy as np
 import scipy.linalg as sla
 import scipy.sparse as sp
@@ -18,7 +16,8 @@ import scipy.sparse.linalg as spla
 
 from vbi_ros.errors import InputError
 from vbi_ros.physics._mesh import add_springs, build_mesh, expand
-from vbi_ros.physics._piecewise import BeamModes
+from vbi_ros.physics._piecewise import BeamModes, upward_flips
+from vbi_ros.physics.mesh_size import MAX_KH, MIN_PER_SEGMENT, element_rule
 
 __all__ = ["element_matrices", "fe_modes"]
 
@@ -73,16 +72,8 @@ def _assemble_sparse(mesh, ke, springs):
 
 def _mesh_for(beam, omega_max, max_kh, min_per_segment, max_element_length=None,
               elements_per_piece=1):
-    def n_sub(ip, xa, xb):
-        piece = beam.pieces[ip]
-        ei_min, _, _, m_max = piece.bounds(xa, xb)
-        k = (m_max * omega_max**2 / ei_min) ** 0.25
-        n = max(min_per_segment, math.ceil((xb - xa) * k / max_kh),
-                math.ceil(elements_per_piece * (xb - xa) / piece.length - 1e-9))
-        if max_element_length is not None:
-            n = max(n, math.ceil((xb - xa) / max_element_length - 1e-9))
-        return n
-    return build_mesh(beam, n_sub)
+    return build_mesh(beam, element_rule(beam, omega_max, max_kh, min_per_segment,
+                                         max_element_length, elements_per_piece))
 
 
 def _solve(beam, mesh, n):
@@ -148,7 +139,7 @@ def _rayleigh(beam, mesh, q, coefs):
     return np.sqrt(U / T)
 
 
-def fe_modes(beam, n_modes: int, max_kh: float = 0.1, min_per_segment: int = 2,
+def fe_modes(beam, n_modes: int, max_kh: float = MAX_KH, min_per_segment: int = MIN_PER_SEGMENT,
              max_element_length: float | None = None, elements_per_piece: int = 1) -> BeamModes:
     """First ``n_modes`` modes of ``beam`` by Hermite FE, as :class:`BeamModes` (method "fe").
 
@@ -172,12 +163,8 @@ def fe_modes(beam, n_modes: int, max_kh: float = 0.1, min_per_segment: int = 2,
     q = expand(mesh, vecs)                                       # (n_dof, n)
     de = q[mesh.dofs]                                            # (ne, 4, n)
     # deterministic sign: the first excursion from the left end is upward
-    wn = de[:, 0, :]
-    for i in range(n_modes):
-        col = wn[:, i]
-        j = np.argmax(np.abs(col) > 1e-3 * np.abs(col).max())
-        if col[j] < 0:
-            de[:, :, i] *= -1.0
+    for i in np.flatnonzero(upward_flips(de[:, 0, :])):
+        de[:, :, i] *= -1.0
     # cubic in t = x - x0: w = d0 N1 + d1 N2 + d2 N3 + d3 N4 with s = t/le
     le = mesh.le[:, None]
     d0, d1, d2, d3 = de[:, 0], de[:, 1], de[:, 2], de[:, 3]
