@@ -524,3 +524,12 @@ def test_slenderness_check_reads_the_physics_heights(monkeypatch):
     monkeypatch.setattr(pb.UniformPiece, "height", lambda self, xi: np.full(np.shape(xi), 20.0))
     assert problems() == ["bridge.pieces[0]: section height 20 m is more than 0.25 of the "
                           "bridge length 50 m: not a slender (Euler-Bernoulli) beam"]
+
+
+def test_direct_piece_rule_is_the_physics_rule():
+    with pytest.raises(ValueError) as e:
+        pb.UniformPiece(7.3, 3.1e10, 2450.0, section_height=0.77, c_bot=0.8)
+    (line,) = problems(bridge={**BRIDGE, "pieces": [{**PIECES[1], "c_bottom": 0.8}],
+                               "supports": [{"x": 0.0}, {"x": 7.3}]})
+    assert line == f"bridge.pieces[0]: {e.value}"
+    assert str(e.value).startswith("c_bottom 0.8 m must be <= the section height 0.77 m")

@@ -97,6 +97,10 @@ class UniformPiece(Piece):
                                                             self.section_height))
         if self.c_bot is not None:
             object.__setattr__(self, "c_bot", _pos("c_bottom (m)", self.c_bot))
+            if self.section_height is not None and self.c_bot > self.section_height:
+                raise InputError(f"c_bottom {self.c_bot:g} m must be <= the section height "
+                                 f"{self.section_height:g} m (the neutral axis lies in the "
+                                 "section)")
 
     @classmethod
     def rectangular(cls, length, E, rho, width, height):

@@ -77,8 +77,10 @@ class DirectPiece(_Piece):
 
     @model_validator(mode="after")
     def _c_inside(self) -> "DirectPiece":
-        if self.c_bottom is not None and self.c_bottom > self.height:
-            raise ValueError(f"c_bottom {self.c_bottom:g} m must be <= height {self.height:g} m")
+        try:                  # the section's rules are physics' (c_bottom within the height)
+            self.physics()
+        except InputError as exc:
+            raise ValueError(str(exc)) from None
         return self
 
     def physics(self) -> pb.Piece:
