@@ -471,6 +471,14 @@ class CoupledSolver:
     def _max_chunk(self) -> int:
         return 4096 if self._use_kernel else 512
 
+    @property
+    def max_chunk_steps(self) -> int:
+        """The most steps one chunk of precomputed tables covers: a run added while its
+        start is more than this many steps ahead of the current step joins the tables at a
+        chunk fill of its own (no early refill), so which runs are live at each fill does
+        not depend on when :meth:`add_runs` was called."""
+        return self._max_chunk()
+
     def _layout(self) -> None:
         """Vehicle DOF layout, wheel tables and (numba) kernel tables of the live runs."""
         vehicles = [self.runs[int(i)] for i in self._live]

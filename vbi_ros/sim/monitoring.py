@@ -11,6 +11,7 @@ so every stream is independent, and adding a section never moves another's draws
 from __future__ import annotations
 
 import math
+from collections import deque
 from dataclasses import dataclass
 from typing import Any
 
@@ -69,7 +70,8 @@ class TrafficSource:
         self._drawn_to = 0.0
         self._pending: list[tuple] = []   # (start time, Arrival, VehicleRun)
         self._announce: list = []         # handed out, deck entry not reported yet
-        self.count = 0
+        self._ahead: deque = deque()      # start times of runs handed out, not yet started
+        self.count = 0                    # runs handed out
 
     def runs_until(self, t: float) -> list[tuple]:
         """Runs starting before ``t`` (s) not returned before, in start order."""
@@ -85,7 +87,16 @@ class TrafficSource:
         self._pending = [p for p in self._pending if p[0] >= t]
         self.count += len(out)
         self._announce.extend(a for _, a, _ in out)
+        self._ahead.extend(p[0] for p in out)
         return [(a, r) for _, a, r in out]
+
+    def started(self, t: float) -> int:
+        """How many of the runs handed out start at or before ``t`` (s): the vehicles on
+        their way by then (runs are handed out a few seconds ahead of their start)."""
+        ahead = self._ahead
+        while ahead and ahead[0] <= t:
+            ahead.popleft()
+        return self.count - len(ahead)
 
     def entered(self, t: float) -> list[dict]:
         """The vehicles handed out whose front wheel reached the deck at or before ``t`` (s),

@@ -462,7 +462,12 @@ class Simulation:
                 self._ratio_block = block
             n = min(n, (block + 1) * M - s)
         if self._traffic is not None:
-            new = self._traffic.runs_until((s + n) * self.dt + self.dt)
+            # every run starting before the longest chunk the solver may prepare from the
+            # end of this segment: its live set at each chunk fill then depends on the fill's
+            # step alone, not on how advance() is called (the same bits whatever the
+            # chunking), and an arrival never forces an early refill of the tables
+            ahead = n + sv.max_chunk_steps + 2
+            new = self._traffic.runs_until((s + ahead) * self.dt)
             if new:
                 sv.add_runs([r for _, r in new])
         return max(1, n)
@@ -801,7 +806,7 @@ class Simulation:
             out["damage_state"] = int(self.damage_state_at(self.step_count))
             out["modulus_ratio"] = float(self.modulus_ratio_at(self.step_count))
             if self._traffic is not None:
-                out["vehicles_total"] = self._traffic.count
+                out["vehicles_total"] = self._traffic.started(self.time)
         return out
 
     # -- ground truth ----------------------------------------------------------------
