@@ -135,6 +135,49 @@ class VehicleHistory:
 
 
 @dataclass
+class ContactRows:
+    """The wheels of one live layout over consecutive rows ``row0 .. row0 + k - 1`` of a
+    :class:`History`: ``run_ids`` (nv,) the live runs (ascending), ``wslice`` (nv + 1,) their
+    wheel columns, ``contact_x`` / ``contact_force`` (k, nw) m / N and ``active`` (k, nv):
+    the columns of :attr:`History.vehicles` in the same order, without the per-run split."""
+
+    row0: int
+    run_ids: np.ndarray
+    wslice: np.ndarray
+    contact_x: np.ndarray
+    contact_force: np.ndarray
+    active: np.ndarray
+
+
+class _LazyVehicles(Sequence):
+    """``History.vehicles`` of a stream solver, built on first use (most consumers of a
+    long stream need only :attr:`History.contacts`)."""
+
+    def __init__(self, build):
+        self._build, self._items = build, None
+
+    def _list(self) -> list:
+        if self._items is None:
+            self._items, self._build = self._build(), None
+        return self._items
+
+    def __getitem__(self, i):
+        return self._list()[i]
+
+    def __len__(self) -> int:
+        return len(self._list())
+
+    def __iter__(self):
+        return iter(self._list())
+
+    def __eq__(self, other) -> bool:
+        return list(self._list()) == list(other) if isinstance(other, Sequence) else NotImplemented
+
+    def __repr__(self) -> str:
+        return repr(self._list())
+
+
+@dataclass
 class History:
     """States after each of n steps: ``t`` (n,) s; bridge modal ``q``, ``qd``, ``qdd``
     (n, n_modes); ``vehicles`` (list of :class:`VehicleHistory`, in run order) and
@@ -144,8 +187,11 @@ class History:
     q: np.ndarray
     qd: np.ndarray
     qdd: np.ndarray
-    vehicles: list[VehicleHistory]
+    vehicles: Sequence[VehicleHistory]
     run_ids: np.ndarray | None = None
+    #: the wheels' rows by live layout of the call, for consumers that need only the loads
+    #: on the deck (a ``stream`` solver; None otherwise): one :class:`ContactRows` per layout
+    contacts: list[ContactRows] | None = None
 
     def response(self, modes: ModalBasis, x, deriv: int = 0, of: str = "q") -> np.ndarray:
         """Bridge response (n_steps, len(x)) at positions ``x`` (m): ``deriv`` 0/1/2 of the mode
@@ -1047,8 +1093,18 @@ class CoupledSolver:
         T, Q, QD, QDD = bridge
         if self.stream:
             ids = sorted(set().union(*(set(int(i) for i in g[1]) for g in segs)))
-        else:
-            ids = list(range(len(self.runs)))
+            s_first = segs[0][0] if segs else 0
+            contacts = [ContactRows(g[0] - s_first, g[1], g[3], g[4][4], g[4][3], g[4][6])
+                        for g in segs]
+            return History(t=T, q=Q, qd=QD, qdd=QDD,
+                           vehicles=_LazyVehicles(lambda: self._vehicle_rows(ids, segs)),
+                           run_ids=np.array(ids, dtype=int), contacts=contacts)
+        ids = list(range(len(self.runs)))
+        return History(t=T, q=Q, qd=QD, qdd=QDD, vehicles=self._vehicle_rows(ids, segs),
+                       run_ids=np.array(ids, dtype=int))
+
+    def _vehicle_rows(self, ids: list[int], segs: list) -> list[VehicleHistory]:
+        """The :class:`VehicleHistory` of runs ``ids`` over the segments of a call."""
         vh = []
         for rid in ids:
             parts = []
@@ -1068,7 +1124,7 @@ class CoupledSolver:
                 y=y, yd=yd, ydd=ydd, x=x, contact_x=xw, contact_force=F,
                 liftoff=(F < 0) & act[:, None],
                 on_bridge=act & np.any((xw >= 0) & (xw <= self.length), axis=1), active=act))
-        return History(t=T, q=Q, qd=QD, qdd=QDD, vehicles=vh, run_ids=np.array(ids, dtype=int))
+        return vh
 
     @staticmethod
     def _segment_rows(arr, off, wsl, p):
@@ -1218,5 +1274,5 @@ class CoupledSolver:
         return modal_response(self.modes, x, self.q, 2)
 
 
-__all__ = ["CoupledSolver", "VehicleRun", "VehicleState", "VehicleHistory", "History",
+__all__ = ["ContactRows", "CoupledSolver", "VehicleRun", "VehicleState", "VehicleHistory", "History",
            "modal_response", "G"]

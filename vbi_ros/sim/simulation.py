@@ -223,10 +223,12 @@ def _intact_omega(scn: sc.Scenario) -> np.ndarray:
 class _Rows:
     """Solver output rows (a History, or the current state as one row)."""
 
-    def __init__(self, t, q, qd, qdd, vehicles, loads=None):
+    def __init__(self, t, q, qd, qdd, vehicles, loads=None, contacts=None):
         self.t, self.q, self.qd, self.qdd, self.vehicles = t, q, qd, qdd, vehicles
         # every vehicle loading the deck (the fixed ones, or a traffic stream's live ones)
         self.loads = vehicles if loads is None else loads
+        # or the same wheels by live layout (solver.ContactRows; a traffic stream)
+        self.contacts = contacts
         # E(T)/E_ref r in force: static influence lines and the modes' static share both
         # scale as 1/r, so does the correction (None: r = 1, the correction untouched)
         self.static_scale: float | None = None
@@ -237,6 +239,16 @@ class _Rows:
         """The static correction (k, n_points) of ``table``'s points for these rows: every
         wheel's load on the deck (minus its contact force) at its contact point; computed
         once for all the sensors reading it."""
+        if self._corr is None and self.contacts is not None:
+            # block by block: a row's terms are the same wheels in the same order as with
+            # every vehicle's columns side by side (the others carry no load), the same bits
+            k = len(self.t)
+            self._corr = np.zeros((k, len(table.x)))
+            for c in self.contacts:
+                r = slice(c.row0, c.row0 + len(c.contact_x))
+                self._corr[r] = table.correction(c.contact_x, -c.contact_force)
+            if self.static_scale is not None:
+                self._corr = self._corr * self.static_scale
         if self._corr is None:
             k = len(self.t)
             if self.loads:
@@ -654,8 +666,8 @@ class Simulation:
         return self._traffic is not None
 
     def _history_rows(self, h) -> _Rows:
-        rows = _Rows(h.t, h.q, h.qd, h.qdd, [], loads=h.vehicles) if self.streaming else \
-            _Rows(h.t, h.q, h.qd, h.qdd, h.vehicles)
+        rows = _Rows(h.t, h.q, h.qd, h.qdd, [], loads=h.vehicles, contacts=h.contacts) \
+            if self.streaming else _Rows(h.t, h.q, h.qd, h.qdd, h.vehicles)
         if self._thermal is not None:
             rows.static_scale = 1.0 / self._ratio
         return rows
@@ -717,10 +729,14 @@ class Simulation:
 
     def _note_liftoff(self, h) -> None:
         if self.streaming:
-            ids = getattr(h, "run_ids", ())
-            for iv, vh in zip(ids, h.vehicles):
-                if vh.liftoff.any():
-                    self._liftoff.add(f"traffic vehicle {iv}")
+            for c in h.contacts:
+                lift = (c.contact_force < 0).any(axis=0)     # per wheel, over the rows
+                if not lift.any():
+                    continue
+                for p, iv in enumerate(c.run_ids):
+                    w = slice(c.wslice[p], c.wslice[p + 1])
+                    if ((c.contact_force[:, w] < 0) & c.active[:, p:p + 1]).any():
+                        self._liftoff.add(f"traffic vehicle {iv}")
             return
         for iv, vh in enumerate(h.vehicles):
             if vh.liftoff.any():
