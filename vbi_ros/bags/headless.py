@@ -18,14 +18,15 @@ from vbi_ros.bags.writer import BagWriter
 from vbi_ros.errors import BagError, ConfigError
 
 
-def write_bag(sim, path, *, compression: str = "none", chunk_steps: int = 2000,
+def write_bag(sim, path, *, compression: str = "none", chunk_steps: int | None = None,
               progress: bool | None = None, include_clock: bool = True,
               markers: bool = True, marker_scale: float | None = None,
               **writer_options) -> dict:
     """Run ``sim`` to its end, writing every stream to a new bag at ``path``.
 
     ``markers``: also write ``/vbi/markers``; ``marker_scale``: its deflection exaggeration
-    (None or 0: auto, :func:`vbi_ros.sim.scene.auto_scale`).
+    (None or 0: auto, :func:`vbi_ros.sim.scene.auto_scale`). ``chunk_steps``: solver steps
+    per batch (None: :func:`batch_steps`; the bag's bytes do not depend on it).
     Returns ``{"path", "messages": {topic: count}, "wall_s", "sim_s"}``. If anything fails
     (or the run is interrupted) exactly what the writer created is removed (its files, the
     bag directory and parents it made; see :meth:`BagWriter.discard`), and a write error says
@@ -34,6 +35,8 @@ def write_bag(sim, path, *, compression: str = "none", chunk_steps: int = 2000,
     if sim.scenario.unbounded:
         raise ConfigError("solver.duration is unbounded: a headless run needs an end; give "
                           "one (e.g. --duration 24h, or --set solver.duration=86400)")
+    if chunk_steps is None:
+        chunk_steps = batch_steps(sim)
     enc = StreamEncoder(sim)
     mk = MarkerStream(sim, marker_scale) if markers else None
     gt = sim.ground_truth()
@@ -90,6 +93,17 @@ def write_bag(sim, path, *, compression: str = "none", chunk_steps: int = 2000,
             writer.discard()
 
 
+def batch_steps(sim) -> int:
+    """Solver steps per batch of a headless run: 2000, or for a monitoring scenario the
+    steps of its E-ratio update period (10 s of sim time: the segments it is cut into
+    anyway), so the per-batch costs (filters, encoders, the writer) are paid 5x less often
+    on a long run (docs/performance.md, B5)."""
+    if getattr(sim.scenario, "monitoring", False):
+        from vbi_ros.sim.monitoring import TEMPERATURE_UPDATE_S
+        return max(2000, int(round(TEMPERATURE_UPDATE_S / sim.dt)))
+    return 2000
+
+
 def _marker_parts(conn, groups) -> list:
     """write_merged items for marker frames ``[(stamps, (n, size) uint8)]`` in time order:
     one item per payload size (frames of one size in time order), sizes in order of first
@@ -102,4 +116,4 @@ def _marker_parts(conn, groups) -> list:
             for g in by_size.values()]
 
 
-__all__ = ["write_bag"]
+__all__ = ["write_bag", "batch_steps"]

@@ -718,6 +718,23 @@ def run_steps(k0: int, k1: int, i0: int, chunk: ChunkTable, wact: np.ndarray, va
 
 
 @_njit
+def columns_sum(p: np.ndarray, g: np.ndarray, out: np.ndarray) -> None:
+    """out[k, i] = sum_s p[k, s] * g[i, s], summed from the first term in the order of s: the
+    same operations, and bits, as numpy's ``out = p[:, 0:1] * g[:, 0]; out += p[:, s:s + 1] *
+    g[:, s]`` (each product rounded, then added; no FMA), without a temporary per term.
+    ``p`` (k, ns), ``g`` (n, ns), ``out`` (k, n); ns >= 1."""
+    k, ns = p.shape
+    n = g.shape[0]
+    for r in range(k):
+        for i in range(n):
+            out[r, i] = p[r, 0] * g[i, 0]
+        for s in range(1, ns):
+            c = p[r, s]
+            for i in range(n):
+                out[r, i] += c * g[i, s]
+
+
+@_njit
 def rows_dot(aT: np.ndarray, idx: np.ndarray, w: np.ndarray, out: np.ndarray) -> None:
     """out[r] = sum_j aT[idx[j], r] * w[j], summed from 0.0 in the order of ``idx``: the
     same operations, and bits, as numpy's ``out = zeros(R); for i: out += aT[i] * v[i]``
@@ -762,5 +779,5 @@ def residual_correction(breaks: np.ndarray, inv_h: np.ndarray, coefs: np.ndarray
 
 
 __all__ = ["AVAILABLE", "Newmark", "ModalTable", "VehicleTable", "ChunkTable", "State", "Rows",
-           "run_steps", "piecewise_shapes", "road_eval", "rows_dot",
+           "run_steps", "piecewise_shapes", "road_eval", "rows_dot", "columns_sum",
            "residual_correction", "woodbury_cheaper"]

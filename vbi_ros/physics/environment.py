@@ -278,6 +278,9 @@ class TemperatureModel:
         i = np.floor(u).astype(np.int64)
         frac = u - i
         blk, j = np.divmod(i, _KNOTS_PER_BLOCK)
+        if blk.size and blk.min() == blk.max():   # one block (a chunk of a run): no sort
+            x = self._block(int(blk.flat[0]))
+            return np.asarray(x[j] + frac * (x[j + 1] - x[j]), float).reshape(t.shape)
         out = np.empty(t.shape)
         for b in np.unique(blk):
             sel = blk == b
