@@ -91,8 +91,11 @@ if mode == "bag":
     out.update(messages=sum(res["messages"].values()))
     out["bytes"] = sum(p.stat().st_size for p in __import__("pathlib").Path(path).glob("*"))
 else:
-    from vbi_ros.bags.headless import batch_steps
-    chunk = batch_steps(sim)
+    try:
+        from vbi_ros.bags.headless import batch_steps
+        chunk = batch_steps(sim)
+    except ImportError:          # a version before batch_steps (A/B runs): its 2000
+        chunk = 2000
     n = 0
     while not sim.done:
         b = sim.advance(chunk)

@@ -238,6 +238,23 @@ def test_same_seed_same_bits_whatever_the_chunking(full):
     assert np.array_equal(ref_truth[:, 0], other_truth[:, 0])          # same damage timeline
 
 
+def test_same_bits_whatever_the_chunking_over_e_ratio_updates():
+    """Over several E-ratio updates (every 10 s) with dense traffic: the update recomputes
+    the accelerations from the solver's tables, so the runs in those tables at each update
+    must not depend on how advance() is called (they did once: runs were handed to the
+    solver as each batch reached them, and an early refill moved the live set)."""
+    d = _all_sections(duration=42.0)
+    d["damage"] = None
+    d["truth_rate"] = 1.0
+    scn = sc.scenario_from_dict(d)
+    ref, ref_truth = _run(Simulation(scn), 2000)
+    rng = np.random.default_rng(5)
+    odd, odd_truth = _run(Simulation(scn), (int(k) for k in rng.integers(300, 3000, 10_000)))
+    for k in ref:
+        assert ref[k].tobytes() == odd[k].tobytes(), k
+    assert ref_truth.tobytes() == odd_truth.tobytes()
+
+
 def test_timeline_ground_truth_and_state_stream(full):
     sim = Simulation(full)
     dt = sim.dt

@@ -58,7 +58,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from vbi_ros.errors import InputError
-from vbi_ros.physics import _kernel
+from vbi_ros.physics._kernel import AVAILABLE as _COMPILED
+from vbi_ros.physics._kernel import columns_sum as _columns_sum
 from vbi_ros.physics._numeric import composite_gauss
 from vbi_ros.physics.modal_basis import ModalBasis
 
@@ -266,9 +267,9 @@ class AmbientLoad:
         # F = p Gamma^T summed source by source in a fixed order (no BLAS: the same bits on any
         # machine and BLAS build, and no thread start-up cost for these thin products)
         g = self.gamma
-        if _kernel.AVAILABLE:   # compiled, the same operations (physics._kernel.columns_sum)
+        if _COMPILED:   # compiled, the same operations (physics._kernel.columns_sum)
             F = np.empty((p.shape[0], g.shape[0]))
-            _kernel.columns_sum(np.ascontiguousarray(p), np.ascontiguousarray(g), F)
+            _columns_sum(np.ascontiguousarray(p), np.ascontiguousarray(g), F)
         else:
             F = p[:, 0:1] * g[:, 0]
             for s in range(1, g.shape[1]):
