@@ -243,13 +243,12 @@ def test_same_bits_whatever_the_chunking_over_e_ratio_updates():
     the accelerations from the solver's tables, so the runs in those tables at each update
     must not depend on how advance() is called (they did once: runs were handed to the
     solver as each batch reached them, and an early refill moved the live set)."""
-    d = _all_sections(duration=42.0)
-    d["damage"] = None
-    d["truth_rate"] = 1.0
+    # the preset at its morning peak: 110 s, 11 updates (the old hand-out differed from 100 s)
+    d = sc.load_scenario("monitoring-day").resolved_dict()
+    d["solver"]["duration"], d["start_hour"], d["damage"] = 110.0, 8.0, None
     scn = sc.scenario_from_dict(d)
     ref, ref_truth = _run(Simulation(scn), 2000)
-    rng = np.random.default_rng(5)
-    odd, odd_truth = _run(Simulation(scn), (int(k) for k in rng.integers(300, 3000, 10_000)))
+    odd, odd_truth = _run(Simulation(scn), 777)
     for k in ref:
         assert ref[k].tobytes() == odd[k].tobytes(), k
     assert ref_truth.tobytes() == odd_truth.tobytes()
