@@ -23,9 +23,13 @@ Run: ``.venv/bin/python benchmarks/bench_b5_monitoring.py [--hours 24] [--start-
 [--dt 0.002] [--modes 6] [--no-bag]`` (a shorter ``--hours`` is extrapolated linearly to a
 day, and says so; traffic follows the daily profile, so an hour from 08:00 is the peak).
 
-Measured on this 2-core AMD EPYC (docs/performance.md, B5), full day, no extrapolation:
-see the table there (the numbers depend on the load of the shared machine; CPU times are
-the steadier measure).
+Measured 2026-12-17 on this 2-core AMD EPYC shared with four other sessions (load average
+7.3 -> 3.7), the full day, no extrapolation (docs/performance.md, B5): without a bag 370 s
+wall / 196 s CPU (233x real time; 442x per CPU s), 35.4 M samples, peak RSS 342 MiB --
+target missed by 2.07x (1.10x at one free core); to a bag 371 s wall / 265 s CPU, 35.5 M
+messages (95.8 k/s), 10.8 GB (29.1 MB/s), peak RSS 354 MiB -- targets met. Stage shares of
+the simulation's CPU time: compiled kernel 32 %, the solver's table fills 30 %, sensors 21 %,
+monitoring bookkeeping 6 %, truth stream 1 %.
 """
 from __future__ import annotations
 
