@@ -315,8 +315,18 @@ def test_a_burst_of_400_service_requests_is_answered(ros_context, domain, procs)
 def test_unbounded_monitoring_run_republishes_the_ground_truth(ros_context, domain, procs):
     """An unbounded monitoring scenario (traffic, temperature, ambient, a growing crack) runs
     past its damage changes; the latched ground truth is re-published at each with
-    damage_state / t_effective_s, and the state stream follows; SIGINT stops it cleanly."""
+    damage_state / t_effective_s, and the state stream follows; SIGINT stops it cleanly.
+
+    The ground truth is latched with depth 1: a subscriber that matches after the first
+    change gets only the latest state (as any late joiner). So the run starts slowly
+    (the first change 2 s of sim time = 100 s of wall time away), and once state 0 is
+    here it is sped up to 20x at run time: the test waits on conditions, not on DDS
+    discovery being faster than a sim-time interval (it failed so once under load)."""
     import signal
+
+    from rcl_interfaces.msg import Parameter as ParamMsg
+    from rcl_interfaces.msg import ParameterType, ParameterValue
+    from rcl_interfaces.srv import SetParameters
     node = rclpy.create_node("watch_truth", context=ros_context)
     ex = SingleThreadedExecutor(context=ros_context)
     ex.add_node(node)
@@ -328,14 +338,23 @@ def test_unbounded_monitoring_run_republishes_the_ground_truth(ros_context, doma
     node.create_subscription(get_message("geometry_msgs/msg/Vector3Stamped"),
                              "/vbi/ground_truth/state", states.append,
                              QoSProfile(depth=500, reliability=ReliabilityPolicy.RELIABLE))
-    sim = procs("sim_node", "scenario:=monitoring-hour", "real_time_factor:=20.0",
+    sim = procs("sim_node", "scenario:=monitoring-hour", "real_time_factor:=0.02",
                 "set:=['solver.duration=unbounded', 'damage.cracks.0.times=[2.0, 4.0]']",
                 "publish_markers:=false", env=ros_env(domain))
-    assert spin_until(ex, lambda: gts and gts[-1].get("damage_state", 0) >= 3
+    assert spin_until(ex, lambda: gts, timeout=120), sim.output()
+    assert gts[0]["damage_state"] == 0 and gts[0]["unbounded"], (gts[0].get("damage_state"),
+                                                                 sim.output())
+    cli = node.create_client(SetParameters, "/vbi_sim/set_parameters")
+    assert cli.wait_for_service(timeout_sec=60), sim.output()
+    fut = cli.call_async(SetParameters.Request(parameters=[ParamMsg(
+        name="real_time_factor",
+        value=ParameterValue(type=ParameterType.PARAMETER_DOUBLE, double_value=20.0))]))
+    assert spin_until(ex, fut.done, timeout=60) and fut.result().results[0].successful
+    assert spin_until(ex, lambda: gts[-1].get("damage_state", 0) >= 3
                       and states and states[-1].vector.x >= 3, timeout=120), sim.output()
-    assert gts[0]["damage_state"] == 0 and gts[0]["unbounded"]
     eff = [g["t_effective_s"] for g in gts]
     assert eff == sorted(eff) and eff[1] == pytest.approx(2.0)
+    # every change arrives (the node waits for the previous one's acknowledgement)
     assert [g["damage_state"] for g in gts] == list(range(len(gts)))
     sim.p.send_signal(signal.SIGINT)
     assert sim.p.wait(timeout=20) == 0, sim.output()

@@ -71,6 +71,9 @@ FLOW_WAIT_S = 0.05
 DRAIN_TIMEOUT_S = 60.0
 #: how often (s) to log that the sim is held by subscribers that do not acknowledge
 FLOW_WARN_S = 5.0
+#: with flow_control, how long (s) a ground-truth re-publication waits for the previous one
+#: to be acknowledged by every subscriber (DDS acknowledges within a heartbeat, ~20 ms)
+GROUND_TRUTH_WAIT_S = 5.0
 
 
 def check_factor(value) -> float:
@@ -161,6 +164,9 @@ class SimNode(Node):
         enc = self.encoder
         self.gt_pub = self.create_publisher(String, enc.ground_truth_topic,
                                             qos_from_dict(enc.ground_truth_qos))
+        # latched, keep-last depth 1: a re-publication (damage change) would replace the
+        # previous one before a subscriber acknowledged it (flow control: _publish_ground_truth)
+        self.gate.add("ground_truth", self.gt_pub, enc.ground_truth_qos.get("depth", 1))
         self.diag_pub = self.create_publisher(DiagnosticArray, enc.diagnostics_topic,
                                               qos_from_dict(enc.diagnostics_qos))
         self.markers = None
@@ -204,9 +210,19 @@ class SimNode(Node):
 
     # -- publishing ----------------------------------------------------------------------
     def _publish_ground_truth(self, gt: dict | None = None) -> None:
-        """The latched ground truth (``gt``, default: the state in force now)."""
+        """The latched ground truth (``gt``, default: the state in force now). With
+        flow_control, a re-publication first waits (at most :data:`GROUND_TRUTH_WAIT_S`)
+        until every subscriber acknowledged the previous one: the latched history keeps
+        one message, so two damage changes in quick succession (a growing crack at a high
+        real-time factor) would otherwise replace one a subscriber had not received yet."""
+        if self.flow_control and self.gate.full("ground_truth") and \
+                not self.gate.wait_key("ground_truth", GROUND_TRUTH_WAIT_S):
+            self.get_logger().warn(
+                f"a subscriber of {self.encoder.ground_truth_topic} has not acknowledged the "
+                f"previous ground truth within {GROUND_TRUTH_WAIT_S:g} s; publishing the next")
         self.gt_pub.publish(String(data=json.dumps(self.sim.ground_truth() if gt is None
                                                    else gt)))
+        self.gate.sent("ground_truth")
         self.published[self.encoder.ground_truth_topic] = \
             self.published.get(self.encoder.ground_truth_topic, 0) + 1
 
@@ -429,6 +445,10 @@ def _run(node: SimNode, stopped) -> int:
         while (not stopped() and node.markers is not None and time.monotonic() < grace
                and node.marker_pub.get_subscription_count() < node.wait_for_subscribers):
             executor.spin_once(timeout_sec=0.05)
+    # sim time 0 is now: the set-up since the pacer was made (node, start log: 0.1-0.5 s)
+    # is not caught up in a burst of chunks (a subscriber matching in the meantime would
+    # find sim time seconds ahead at a high real_time_factor)
+    if not node.pacer.paused:
         node.pacer.resume()
     while not stopped() and rclpy.ok():
         executor.spin_once(timeout_sec=min(0.01, node.pacer.seconds_until_due()))
