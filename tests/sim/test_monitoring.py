@@ -112,11 +112,8 @@ def test_bad_traffic_is_one_line(patch, line):
     assert _problems(d) == [line]
 
 
-def test_traffic_and_vehicles_or_after_last_vehicle():
-    d = _ex3(traffic={"lanes": [LANE]})
-    d["solver"]["duration"] = 100.0
-    assert _problems(d) == ["vehicles: give either vehicles (a fixed list) or traffic (a "
-                            "random stream), not both (not supported yet)"]
+def test_traffic_after_last_vehicle():
+    # traffic beside a fixed vehicles list: tests/sim/test_traffic_beside_vehicles.py
     d = _traffic_scenario()
     d["solver"]["duration"] = {"after_last_vehicle": 2.0}
     assert _problems(d) == ["solver.duration: after_last_vehicle cannot end a run with traffic "

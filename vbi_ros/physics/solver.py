@@ -297,8 +297,10 @@ class CoupledSolver:
         effective matrix per step) or "numba"; both give the same results to round-off
         (tests/physics/test_solver_kernel.py)
     stream : False (default): histories and :attr:`vehicle_states` list every run ever given
-        (in run order, as for a fixed list); True: only the runs *live* during the call
-        (``History.run_ids``, :attr:`live_ids`), so memory does not grow with the runs
+        (in run order, as for a fixed list); True: the runs given here (a fixed list beside
+        the stream: always listed, first, as without ``stream``) and of those added later
+        only the ones *live* during the call (``History.run_ids``, :attr:`live_ids`), so
+        memory does not grow with the runs
     modal_force : None or a callable ``f(k0, k1) -> (k1 - k0, n_modes)`` array: an external
         modal force ``F_i(t_k)`` at step indices ``k0 .. k1-1`` (``t_k = k dt``) on the right
         side of the modal equations (e.g. ``AmbientLoad.modal_forces``); queried once per
@@ -377,6 +379,7 @@ class CoupledSolver:
         self._kink_setup(kinks)
         self._started = False
         self.add_runs(vehicles)
+        self._n_fixed = len(self.runs)   # listed always, even with stream (ids 0..n-1)
         self._started = True
 
         # ---- state ----
@@ -449,8 +452,8 @@ class CoupledSolver:
         pos = {i: p for p, i in enumerate(old)}
         off, wsl = self._off, self._wslice
         y, yd, ydd, F, act = self.y, self.yd, self.ydd, self.contact_force, self._active
-        if not self.stream:
-            for i in set(old) - set(keep):
+        for i in set(old) - set(keep):
+            if not self.stream or i < self._n_fixed:
                 p = pos[i]
                 sl = slice(off[p], off[p + 1])
                 self._frozen[i] = (s0, y[sl].copy(), yd[sl].copy(), ydd[sl].copy())
@@ -1038,7 +1041,8 @@ class CoupledSolver:
         live layout: first step, live ids, offsets, vehicle arrays)."""
         T, Q, QD, QDD = bridge
         if self.stream:
-            ids = sorted(set().union(*(set(int(i) for i in g[1]) for g in segs)))
+            ids = sorted(set(range(self._n_fixed)).union(
+                *(set(int(i) for i in g[1]) for g in segs)))
         else:
             ids = list(range(len(self.runs)))
         vh = []
@@ -1158,7 +1162,8 @@ class CoupledSolver:
         """The vehicles now (copies): every run in run order, or with ``stream`` the live
         ones (:attr:`live_ids`)."""
         k = self._row(self._step_index)
-        ids = [int(i) for i in self._live] if self.stream else range(len(self.runs))
+        ids = sorted(set(range(self._n_fixed)) | {int(i) for i in self._live}) if self.stream \
+            else range(len(self.runs))
         out = []
         for rid in ids:
             iv = self._live_pos.get(rid)

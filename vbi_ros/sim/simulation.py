@@ -602,9 +602,8 @@ class Simulation:
                               contact_force=st.contact_force[None],
                               active=np.array([st.active]), liftoff=st.liftoff[None])
               for st in s.vehicle_states]
-        rows = _Rows(np.array([self.time]), s.q[None], s.qd[None], s.qdd[None], [], loads=vs) \
-            if self.streaming else \
-            _Rows(np.array([self.time]), s.q[None], s.qd[None], s.qdd[None], vs)
+        rows = _Rows(np.array([self.time]), s.q[None], s.qd[None], s.qdd[None],
+                     vs[:len(self.runs)], loads=vs)
         if self._thermal is not None:
             rows.static_scale = 1.0 / float(self.modulus_ratio_at(self.step_count))
         return rows
@@ -618,7 +617,7 @@ class Simulation:
                              x=np.array([st.x]), contact_x=st.contact_x[None],
                              contact_force=st.contact_force[None], liftoff=st.liftoff[None],
                              on_bridge=np.array([st.on_bridge]), active=np.array([st.active]))
-              for st in s.vehicle_states] if not self.streaming else []
+              for st in s.vehicle_states[:len(self.runs)]]
         return History(np.array([self.time]), s.q[None].copy(), s.qd[None].copy(),
                        s.qdd[None].copy(), vs)
 
@@ -644,13 +643,14 @@ class Simulation:
     # -- stepping --------------------------------------------------------------------
     @property
     def streaming(self) -> bool:
-        """True if vehicles come and go as a stream (traffic): solver rows then carry only
-        the live vehicles, none of them with sensors."""
+        """True if vehicles come and go as a stream (traffic): solver rows then carry the
+        fixed vehicles (the scenario's ``vehicles``, always, first, in their order: they
+        carry the vehicle sensors) and the traffic vehicles live in that call (no sensors)."""
         return self._traffic is not None
 
     def _history_rows(self, h) -> _Rows:
-        rows = _Rows(h.t, h.q, h.qd, h.qdd, [], loads=h.vehicles) if self.streaming else \
-            _Rows(h.t, h.q, h.qd, h.qdd, h.vehicles)
+        # the fixed vehicles are the first len(self.runs) of every history (solver ids 0..)
+        rows = _Rows(h.t, h.q, h.qd, h.qdd, h.vehicles[:len(self.runs)], loads=h.vehicles)
         if self._thermal is not None:
             rows.static_scale = 1.0 / self._ratio
         return rows
@@ -711,28 +711,28 @@ class Simulation:
         return scn.environment is not None or scn.damage is not None
 
     def _note_liftoff(self, h) -> None:
+        nf = len(self.runs)
         if self.streaming:
             ids = getattr(h, "run_ids", ())
             for iv, vh in zip(ids, h.vehicles):
-                if vh.liftoff.any():
-                    self._liftoff.add(f"traffic vehicle {iv}")
-            return
-        for iv, vh in enumerate(h.vehicles):
+                if iv >= nf and vh.liftoff.any():
+                    self._liftoff.add(f"traffic vehicle {iv - nf}")
+        for iv, vh in enumerate(h.vehicles[:nf]):
             if vh.liftoff.any():
                 names = [w.name for w in self.runs[iv].model.wheels]
                 for j in np.flatnonzero(vh.liftoff.any(axis=0)):
                     self._liftoff.add(f"{self.vehicle_ids[iv]}/{names[j]}")
 
     def _concat(self, hists):
-        """One History of consecutive ones (vehicles: the fixed ones; none when streaming)."""
+        """One History of consecutive ones (vehicles: the fixed ones; traffic vehicles,
+        which come and go between them, are left out)."""
         from vbi_ros.physics.solver import History, VehicleHistory
         cat = np.concatenate
         vs = []
-        if not self.streaming:
-            for iv in range(len(hists[0].vehicles)):
-                parts = [h.vehicles[iv] for h in hists]
-                vs.append(VehicleHistory(**{f: cat([getattr(p, f) for p in parts])
-                                            for f in VehicleHistory.__dataclass_fields__}))
+        for iv in range(len(self.runs)):
+            parts = [h.vehicles[iv] for h in hists]
+            vs.append(VehicleHistory(**{f: cat([getattr(p, f) for p in parts])
+                                        for f in VehicleHistory.__dataclass_fields__}))
         return History(cat([h.t for h in hists]), cat([h.q for h in hists]),
                        cat([h.qd for h in hists]), cat([h.qdd for h in hists]), vs)
 

@@ -216,8 +216,12 @@ def _sensors(scn: Scenario, errs: list[InitErrorDetails], rate: float) -> None:
             assert isinstance(s, VehicleSensor)
             v = vmap.get(s.vehicle)
             if v is None:
+                hint = "; traffic vehicles carry no sensors: instrument a vehicle of the " \
+                    "fixed list" if scn.traffic is not None and \
+                    s.vehicle in scn.traffic.template_names() else ""
                 errs.append(_semantic(loc + ("vehicle",), f"no vehicle with id {s.vehicle!r} "
-                                      f"(vehicles: {', '.join(ids) or 'none'})", s.vehicle))
+                                      f"(vehicles: {', '.join(ids) or 'none'}){hint}",
+                                      s.vehicle))
             elif kind.check is not None:    # can this vehicle carry this kind?
                 problem = kind.check(s, v)
                 if problem is not None:
@@ -258,6 +262,8 @@ def warnings(scn: Scenario) -> list[str]:
             elif v.exit_time(L) > scn.duration_s:
                 out.append(f"vehicles[{i}]: still on the deck when the run ends "
                            f"({scn.duration_s:g} s; it leaves at {v.exit_time(L):.4g} s)")
+    if scn.traffic is not None:
+        out += scn.traffic.beside_warnings(scn.vehicles)
     return out
 
 
@@ -266,10 +272,7 @@ def _monitoring(scn: Scenario, errs: list[InitErrorDetails], rate: float) -> Non
     if _divides(scn.truth_rate, rate) is None:
         errs.append(_semantic(("truth_rate",), f"{scn.truth_rate:g} Hz must divide the "
                               f"solver rate 1/dt = {rate:g} Hz", scn.truth_rate))
-    if scn.traffic is not None and scn.vehicles:
-        errs.append(_semantic(("vehicles",), "give either vehicles (a fixed list) or "
-                              "traffic (a random stream), not both (not supported yet)"))
-    elif isinstance(scn.solver.duration, AfterLastVehicle) and scn.traffic is not None:
+    if isinstance(scn.solver.duration, AfterLastVehicle) and scn.traffic is not None:
         errs.append(_semantic(("solver", "duration"), "after_last_vehicle cannot end a run "
                               "with traffic (its vehicles never stop coming); give seconds "
                               "(e.g. 24h) or unbounded"))

@@ -211,6 +211,23 @@ class Traffic(_Model):
         "Each vehicle starts this far before the deck (m), in static equilibrium, and is "
         "retired this far past it."))
 
+    def beside_warnings(self, vehicles) -> list[str]:
+        """Warnings about fixed ``vehicles`` driving in one of the lanes (same direction and
+        lane_offset): the lane's arrivals are drawn without them, so they keep no headway to
+        a fixed vehicle and may overlap it (their loads then add up on the deck)."""
+        out = []
+        for i, v in enumerate(vehicles):
+            for ln in self.lanes:
+                if ln.direction == v.direction and abs(ln.lane_offset - v.lane_offset) < 0.5:
+                    out.append(f"vehicles[{i}]: drives in traffic lane {ln.name!r} (same "
+                               "direction, lane_offset within 0.5 m): the lane's arrivals keep "
+                               "no headway to it and may overlap it; give it its own "
+                               "lane_offset to keep them apart")
+        return out
+
+    def template_names(self) -> list[str]:
+        return [t.name for t in self.templates]
+
     def physics_lanes(self, start_hour: float) -> list:
         """The lanes as physics objects (checks them)."""
         tpl = {t.name: t.physics() for t in self.templates}
