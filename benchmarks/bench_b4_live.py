@@ -13,10 +13,21 @@ node without its flow control (for comparison). Prints the highest lossless fact
 loss at every factor tried.
 Target (issues 7, 13): >= 5x, and lossless at every factor.
 Run: ``.venv/bin/python benchmarks/bench_b4_live.py [--duration 20] [--factors 5 10 20 0]``
+
+``--monitoring`` (issue 15, "Live"): the ``monitoring-hour`` preset instead (traffic both
+ways, temperature, ambient excitation, a crack appearing and growing within the run: damage
+times scaled into ``--duration``; markers every 10 s) for ``--duration`` s of sim time (e.g.
+1800 = 30 simulated minutes) at high factors. Besides the byte-for-byte comparison with the
+headless bag, the recorder's own check is printed: its bag must say ``verified`` (the sim
+node's final per-topic published counts arrived) with nothing ``lost``; the messages per
+wall second recorded are printed too.
+Run: ``nice -n 5 .venv/bin/python benchmarks/bench_b4_live.py --monitoring --duration 1800
+--factors 50``
 """
 from __future__ import annotations
 
 import argparse
+import json
 import os
 import shutil
 import signal
@@ -74,6 +85,21 @@ def hogs(n: int) -> list[subprocess.Popen]:
     return [subprocess.Popen([sys.executable, "-c", "while True: pass"]) for _ in range(n)]
 
 
+def recorder_report(path: Path) -> dict:
+    """The recorder's completeness report stored in its bag (``vbi_ros.recording``)."""
+    custom = read_bag(path).metadata.get("custom_data") or {}
+    return json.loads(custom.get("vbi_ros.recording", "{}"))
+
+
+def monitoring_scenario(duration: float):
+    """monitoring-hour for ``duration`` s: its crack appears at 1/3 and stops growing at 2/3
+    of the run (the preset's 20 and 40 min of its hour)."""
+    from vbi_ros.sim import scenario as sc
+    a, b = duration / 3.0, 2.0 * duration / 3.0
+    return sc.load_scenario("monitoring-hour", overrides=[
+        f"solver.duration={duration!r}", f"damage.cracks.0.times=[{a!r}, {b!r}]"])
+
+
 def run_live(scenario: Path, factor: float, out: Path, domain: int, flow: bool = True):
     env = node_env(domain)
     rec = _node("recorder_node", [f"output:={out}"], env,
@@ -83,7 +109,7 @@ def run_live(scenario: Path, factor: float, out: Path, domain: int, flow: bool =
                              "wait_for_subscribers:=1", f"flow_control:={str(flow).lower()}"],
                 env, out.parent / f"{out.name}_sim.log")
     try:
-        sim.wait(timeout=600)
+        sim.wait(timeout=3600)
     finally:
         wall = time.monotonic() - t0
         time.sleep(1.0)
@@ -100,24 +126,34 @@ def main():
     ap.add_argument("--hogs", type=int, default=0, help="busy-loop processes beside the nodes")
     ap.add_argument("--no-flow-control", action="store_true",
                     help="run the sim node with flow_control:=false (for comparison)")
+    ap.add_argument("--monitoring", action="store_true",
+                    help="the monitoring-hour preset (traffic, temperature, ambient, a growing "
+                         "crack) for --duration s instead of the B2 scenario")
     args = ap.parse_args()
     tmp = Path(tempfile.mkdtemp(prefix="vbi_b4_"))
     try:
-        scn = b2_scenario(20, args.duration)
+        scn = monitoring_scenario(args.duration) if args.monitoring else \
+            b2_scenario(20, args.duration)
         path = tmp / "b4.yaml"
         path.write_text(yaml.safe_dump(scn.resolved_dict(), sort_keys=False))
+        t_hl = time.perf_counter()
         write_bag(Simulation.load(str(path)), tmp / "headless", progress=False)
+        t_hl = time.perf_counter() - t_hl
         ref, ref_t = counts(tmp / "headless")
-        probe = "/vbi/bridge/accel/accelerometer_0"
+        probe = "/vbi/bridge/accel/span2_accel" if args.monitoring else \
+            "/vbi/bridge/accel/accelerometer_0"
         n_ref = sum(v for k, v in ref.items() if k != "/vbi/ground_truth")
         ref_data = payloads(tmp / "headless")
-        print(f"B4  live sim node + recorder, B2 scenario for {args.duration:g} s sim time: "
+        what = "monitoring-hour" if args.monitoring else "B2"
+        print(f"B4  live sim node + recorder, {what} scenario for {args.duration:g} s sim time: "
               f"{n_ref} messages on {len(ref)} topics ({n_ref / args.duration:.0f} msg per sim s); "
               f"flow control {'off' if args.no_flow_control else 'on'}, {args.hogs} CPU hog(s); "
+              f"headless bag in {t_hl:.1f} s ({args.duration / t_hl:.1f}x real time); "
               f"{machine()}")
         n_ref = sum(v for k, v in ref.items() if k not in ("/vbi/ground_truth", "/clock", "/diagnostics"))
         print(f"{'factor':>7s} {'achieved':>8s} {'wall s':>7s} {'received':>9s} {'lost':>6s} "
-              f"{'differ':>6s} {'/clock lost':>11s}  worst topic")
+              f"{'differ':>6s} {'/clock lost':>11s} {'msg/s':>7s} {'recorder check':>15s}"
+              f"  worst topic")
         best, lossy = None, []
         domain = 100 + os.getpid() % 90
         loaders = hogs(args.hogs)
@@ -135,10 +171,18 @@ def main():
                 n_lost = sum(max(0, v) for v in lost.values())
                 worst = max(lost, key=lambda t: lost[t])
                 name = "flat out" if f == 0 else f"{f:g}"
+                rep = recorder_report(out)
+                ok = bool(rep.get("verified")) and not rep.get("lost")
+                check = "verified, 0 lost" if ok else \
+                    f"{'verified' if rep.get('verified') else 'UNVERIFIED'}, " \
+                    f"{sum(rep.get('lost', {}).values())} LOST"
+                # reliable messages recorded per wall second while running (the achieved
+                # factor times the messages per sim second; start-up not included)
+                rate = ach * (n_ref - n_lost) / args.duration
                 print(f"{name:>7s} {ach:8.1f} {wall:7.1f} {n_ref - n_lost:9d} {n_lost:6d} "
-                      f"{differ:6d} {clock_lost:11d}  "
+                      f"{differ:6d} {clock_lost:11d} {rate:7.0f} {check:>15s}  "
                       f"{worst if n_lost else '-'} {lost[worst] if n_lost else ''}", flush=True)
-                if n_lost == 0 and differ == 0:
+                if n_lost == 0 and differ == 0 and ok:
                     if best is None or f == 0 or (best[0] != 0 and f > best[0]):
                         best = (f, ach)
                 else:

@@ -133,26 +133,40 @@ def collect(sim) -> dict[str, np.ndarray]:
 
     One time base: ``t`` (n_steps + 1,) = 0, dt, ..., with the initial state at t = 0; every
     solver array has one row per ``t``; each sensor's samples fall on it
-    (``sensor/<id>/index`` are their rows in ``t``)."""
+    (``sensor/<id>/index`` are their rows in ``t``). With a damage timeline each row's ``q``
+    is in the modal basis of its ``damage_state`` (``mode_shape`` of that state); the
+    physical outputs (deflection, acceleration, curvature) are computed per row in it."""
     import numpy as np
     if sim.step_count:
         sim.reset()
     xs = np.array(sorted({float(s.spec.x) for s in sim.sensors if hasattr(s.spec, "x")}))
     hists = [sim.current_history()]                         # t = 0
+    parts = [sim.bridge_response(hists[0], xs)] if len(xs) else []
     samples: dict[str, list] = {s.id: [] for s in sim.sensors}
     while not sim.done:
-        batch = sim.advance(5000)
+        # one damage state (modal basis) and E ratio per call: the response of its rows
+        # is computed in the basis they are in
+        batch = sim.advance(sim.segment_steps(5000))
         for sid, smp in batch.sensors.items():
             samples[sid].append(smp)
         hists.append(sim.solver_history)
+        if len(xs):
+            parts.append(sim.bridge_response(sim.solver_history, xs))
     t = np.concatenate([h.t for h in hists])
+    n_states = sim.n_damage_states
     out = {"t": t, "x": xs, "dt": np.array(sim.dt),
            "static_correction": np.array(bool(sim.scenario.solver.static_correction)),
-           "omega_rad_s": sim.modes.omega, "omega_intact_rad_s": sim.intact_omega()}
+           "omega_rad_s": sim.state_modes(0).omega, "omega_intact_rad_s": sim.intact_omega(),
+           "damage_state": sim.damage_state_at(np.rint(t / sim.dt).astype(np.int64)),
+           "omega_states_rad_s": np.array([sim.state_modes(k).omega
+                                           for k in range(n_states)], float)}
     if len(xs):
-        parts = [sim.bridge_response(h, xs) for h in hists]
         for key in ("deflection", "acceleration", "curvature"):
             out[key] = np.vstack([p[key] for p in parts])
+        out["mode_shape"] = np.array([sim.state_modes(k).shape(xs, 0)
+                                      for k in range(n_states)], float)
+        out["mode_curvature"] = np.array([sim.state_modes(k).shape(xs, 2)
+                                          for k in range(n_states)], float)
     out["q"] = np.vstack([h.q for h in hists])
     for iv, vid in enumerate(sim.vehicle_ids):
         vh = [h.vehicles[iv] for h in hists]

@@ -625,20 +625,63 @@ class Simulation:
         """Deck ``deflection`` (m), ``acceleration`` (m/s^2) and ``curvature`` w'' (1/m) at
         positions ``x`` (m) for the rows of a solver History, (k, len(x)) each: what the
         bridge sensors measure (clean), so with ``solver.static_correction`` deflection and
-        curvature include the correction; acceleration is modal."""
+        curvature include the correction (scaled by E_ref/E in force with an environment);
+        acceleration is modal. The rows must be in the damage state in force now (their q
+        are in its modal basis): advance by :meth:`segment_steps` to get such histories.
+
+        Raises:
+            ValueError: rows of another damage state than the one in force.
+        """
         x = np.atleast_1d(np.asarray(x, float))
         q, qdd = np.asarray(history.q), np.asarray(history.qdd)
+        steps = np.rint(np.asarray(history.t, float) / self.dt).astype(np.int64)
+        if self.timeline is not None and len(steps) and np.any(
+                self.damage_state_at(steps) != self.damage_state_at(self.step_count)):
+            raise ValueError("bridge_response: the history holds rows of another damage state "
+                             "(another modal basis) than the one in force")
         out = {"deflection": q @ self.modes.shape(x, 0),
                "acceleration": qdd @ self.modes.shape(x, 0),
                "curvature": q @ self.modes.shape(x, 2)}
         if self.scenario.solver.static_correction and len(x) and len(q):
             pts = [[float(v), "deflection"] for v in x] + [[float(v), "curvature"] for v in x]
-            tab = _static_table(self.scenario, self.beam, self.modes, pts, strain=False)
+            state = None if self.beam is self.base_beam else \
+                [[c.x, c.flexibility] for c in self.beam.cracks]
+            tab = _static_table(self.scenario, self.beam, self.modes, pts, strain=False,
+                                state=state)
             rows = _Rows(history.t, q, history.qd, qdd, history.vehicles)
             corr = rows.correction(tab)
+            if self._thermal is not None:
+                corr = corr * (1.0 / self.modulus_ratio_at(steps))[:, None]
             out["deflection"] = out["deflection"] + corr[:, :len(x)]
             out["curvature"] = out["curvature"] + corr[:, len(x):]
         return out
+
+    @property
+    def n_damage_states(self) -> int:
+        """Damage states of the run (1 without a damage timeline)."""
+        return 1 if self.timeline is None else len(self.timeline)
+
+    def state_modes(self, k: int):
+        """The modal basis (:class:`~vbi_ros.physics.modal_basis.ModalBasis`) of damage state
+        ``k`` (0: the scenario's own bridge)."""
+        if not 0 <= int(k) < self.n_damage_states:
+            raise ValueError(f"damage state {k} out of 0..{self.n_damage_states - 1}")
+        return self._state_beam_modes(int(k))[1] if self.timeline is not None else self.modes
+
+    def segment_steps(self, n: int) -> int:
+        """Most steps (<= ``n``, >= 1 unless the run is done) from now that stay in one
+        damage state and one E-ratio block: an :meth:`advance` by it returns rows of one
+        modal basis and one stiffness ratio (what :meth:`bridge_response` needs)."""
+        s = self.step_count
+        n = min(int(n), self.steps_left)
+        if self.timeline is not None:     # as _segment cuts: rows s+1.. share one state
+            nxt = self._change_steps[self._change_steps > s + 1]
+            if len(nxt):
+                n = min(n, int(nxt[0]) - 1 - s)
+        if self._thermal is not None:
+            M = self._thermal.update_steps
+            n = min(n, (s // M + 1) * M - s)
+        return max(min(1, self.steps_left), n)
 
     # -- stepping --------------------------------------------------------------------
     @property
