@@ -619,9 +619,8 @@ class Simulation:
                               contact_force=st.contact_force[None],
                               active=np.array([st.active]), liftoff=st.liftoff[None])
               for st in s.vehicle_states]
-        rows = _Rows(np.array([self.time]), s.q[None], s.qd[None], s.qdd[None], [], loads=vs) \
-            if self.streaming else \
-            _Rows(np.array([self.time]), s.q[None], s.qd[None], s.qdd[None], vs)
+        rows = _Rows(np.array([self.time]), s.q[None], s.qd[None], s.qdd[None],
+                     vs[:len(self.runs)], loads=vs)
         if self._thermal is not None:
             rows.static_scale = 1.0 / float(self.modulus_ratio_at(self.step_count))
         return rows
@@ -635,7 +634,7 @@ class Simulation:
                              x=np.array([st.x]), contact_x=st.contact_x[None],
                              contact_force=st.contact_force[None], liftoff=st.liftoff[None],
                              on_bridge=np.array([st.on_bridge]), active=np.array([st.active]))
-              for st in s.vehicle_states] if not self.streaming else []
+              for st in s.vehicle_states[:len(self.runs)]]
         return History(np.array([self.time]), s.q[None].copy(), s.qd[None].copy(),
                        s.qdd[None].copy(), vs)
 
@@ -643,30 +642,77 @@ class Simulation:
         """Deck ``deflection`` (m), ``acceleration`` (m/s^2) and ``curvature`` w'' (1/m) at
         positions ``x`` (m) for the rows of a solver History, (k, len(x)) each: what the
         bridge sensors measure (clean), so with ``solver.static_correction`` deflection and
-        curvature include the correction; acceleration is modal."""
+        curvature include the correction (scaled by E_ref/E in force with an environment);
+        acceleration is modal. The rows must be in the damage state in force now (their q
+        are in its modal basis): advance by :meth:`segment_steps` to get such histories.
+
+        Raises:
+            ValueError: rows of another damage state than the one in force.
+        """
         x = np.atleast_1d(np.asarray(x, float))
         q, qdd = np.asarray(history.q), np.asarray(history.qdd)
+        steps = np.rint(np.asarray(history.t, float) / self.dt).astype(np.int64)
+        if self.timeline is not None and len(steps) and np.any(
+                self.damage_state_at(steps) != self.damage_state_at(self.step_count)):
+            raise ValueError("bridge_response: the history holds rows of another damage state "
+                             "(another modal basis) than the one in force")
         out = {"deflection": q @ self.modes.shape(x, 0),
                "acceleration": qdd @ self.modes.shape(x, 0),
                "curvature": q @ self.modes.shape(x, 2)}
         if self.scenario.solver.static_correction and len(x) and len(q):
             pts = [[float(v), "deflection"] for v in x] + [[float(v), "curvature"] for v in x]
-            tab = _static_table(self.scenario, self.beam, self.modes, pts, strain=False)
+            state = None if self.beam is self.base_beam else \
+                [[c.x, c.flexibility] for c in self.beam.cracks]
+            tab = _static_table(self.scenario, self.beam, self.modes, pts, strain=False,
+                                state=state)
             rows = _Rows(history.t, q, history.qd, qdd, history.vehicles)
             corr = rows.correction(tab)
+            if self._thermal is not None:
+                corr = corr * (1.0 / self.modulus_ratio_at(steps))[:, None]
             out["deflection"] = out["deflection"] + corr[:, :len(x)]
             out["curvature"] = out["curvature"] + corr[:, len(x):]
         return out
 
+    @property
+    def n_damage_states(self) -> int:
+        """Damage states of the run (1 without a damage timeline)."""
+        return 1 if self.timeline is None else len(self.timeline)
+
+    def state_modes(self, k: int):
+        """The modal basis (:class:`~vbi_ros.physics.modal_basis.ModalBasis`) of damage state
+        ``k`` (0: the scenario's own bridge)."""
+        if not 0 <= int(k) < self.n_damage_states:
+            raise ValueError(f"damage state {k} out of 0..{self.n_damage_states - 1}")
+        return self._state_beam_modes(int(k))[1] if self.timeline is not None else self.modes
+
+    def segment_steps(self, n: int) -> int:
+        """Most steps (<= ``n``, >= 1 unless the run is done) from now that stay in one
+        damage state and one E-ratio block: an :meth:`advance` by it returns rows of one
+        modal basis and one stiffness ratio (what :meth:`bridge_response` needs)."""
+        s = self.step_count
+        n = min(int(n), self.steps_left)
+        if self.timeline is not None:     # as _segment cuts: rows s+1.. share one state
+            nxt = self._change_steps[self._change_steps > s + 1]
+            if len(nxt):
+                n = min(n, int(nxt[0]) - 1 - s)
+        if self._thermal is not None:
+            M = self._thermal.update_steps
+            n = min(n, (s // M + 1) * M - s)
+        return max(min(1, self.steps_left), n)
+
     # -- stepping --------------------------------------------------------------------
     @property
     def streaming(self) -> bool:
-        """True if vehicles come and go as a stream (traffic): solver rows then carry only
-        the live vehicles, none of them with sensors."""
+        """True if vehicles come and go as a stream (traffic): solver rows then carry the
+        fixed vehicles (the scenario's ``vehicles``, always, first, in their order: they
+        carry the vehicle sensors) and the traffic vehicles live in that call (no sensors)."""
         return self._traffic is not None
 
     def _history_rows(self, h) -> _Rows:
-        rows = _Rows(h.t, h.q, h.qd, h.qdd, [], loads=h.vehicles, contacts=h.contacts) \
+        # the fixed vehicles are the first len(self.runs) of every history (solver ids 0..)
+        nf = len(self.runs)
+        rows = _Rows(h.t, h.q, h.qd, h.qdd, list(h.vehicles[:nf]) if nf else [],
+                     loads=h.vehicles, contacts=h.contacts) \
             if self.streaming else _Rows(h.t, h.q, h.qd, h.qdd, h.vehicles)
         if self._thermal is not None:
             rows.static_scale = 1.0 / self._ratio
@@ -728,6 +774,7 @@ class Simulation:
         return scn.environment is not None or scn.damage is not None
 
     def _note_liftoff(self, h) -> None:
+        nf = len(self.runs)
         if self.streaming:
             for c in h.contacts:
                 lift = (c.contact_force < 0).any(axis=0)     # per wheel, over the rows
@@ -735,25 +782,26 @@ class Simulation:
                     continue
                 for p, iv in enumerate(c.run_ids):
                     w = slice(c.wslice[p], c.wslice[p + 1])
-                    if ((c.contact_force[:, w] < 0) & c.active[:, p:p + 1]).any():
-                        self._liftoff.add(f"traffic vehicle {iv}")
-            return
-        for iv, vh in enumerate(h.vehicles):
+                    if iv >= nf and ((c.contact_force[:, w] < 0) & c.active[:, p:p + 1]).any():
+                        self._liftoff.add(f"traffic vehicle {iv - nf}")
+            if not nf:
+                return
+        for iv, vh in enumerate(h.vehicles[:nf]):
             if vh.liftoff.any():
                 names = [w.name for w in self.runs[iv].model.wheels]
                 for j in np.flatnonzero(vh.liftoff.any(axis=0)):
                     self._liftoff.add(f"{self.vehicle_ids[iv]}/{names[j]}")
 
     def _concat(self, hists):
-        """One History of consecutive ones (vehicles: the fixed ones; none when streaming)."""
+        """One History of consecutive ones (vehicles: the fixed ones; traffic vehicles,
+        which come and go between them, are left out)."""
         from vbi_ros.physics.solver import History, VehicleHistory
         cat = np.concatenate
         vs = []
-        if not self.streaming:
-            for iv in range(len(hists[0].vehicles)):
-                parts = [h.vehicles[iv] for h in hists]
-                vs.append(VehicleHistory(**{f: cat([getattr(p, f) for p in parts])
-                                            for f in VehicleHistory.__dataclass_fields__}))
+        for iv in range(len(self.runs)):
+            parts = [h.vehicles[iv] for h in hists]
+            vs.append(VehicleHistory(**{f: cat([getattr(p, f) for p in parts])
+                                        for f in VehicleHistory.__dataclass_fields__}))
         return History(cat([h.t for h in hists]), cat([h.q for h in hists]),
                        cat([h.qd for h in hists]), cat([h.qdd for h in hists]), vs)
 
