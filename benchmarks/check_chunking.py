@@ -8,10 +8,10 @@ seeded random chunks of 1-250 steps, and prints the first sensor sample where th
 (or that none does). ``--drop SECTION`` removes a monitoring section (e.g. environment) to
 localize a difference.
 
-Found with it (2026-12-17): over 1800 s the bridge sensors differ at round-off (max 5e-15
-relative) from 670.05 s on (first bridge q difference at step 670007, 7 steps after a
-10 s temperature block boundary, 4 after a traffic vehicle's start; vehicles' rows equal);
-with ``--drop environment`` none differs over 1800 s.
+Found with it (2026-12-17, before traffic runs were handed to the solver a chunk ahead): over
+1800 s the bridge sensors differed at round-off (max 5e-15 relative) from 670.05 s on (7 steps
+after a 10 s temperature block boundary, 4 after a traffic vehicle's start); with ``--drop
+environment`` none did. Since that fix: bit for bit over 700 s and 1800 s.
 Run: ``.venv/bin/python benchmarks/check_chunking.py [--duration 1800] [--drop environment]``
 """
 from __future__ import annotations
