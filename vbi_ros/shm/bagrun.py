@@ -20,9 +20,10 @@ import numpy as np
 from vbi_ros.bags.bindings import binding
 from vbi_ros.bags.cdr import encode_string, encoder_for
 from vbi_ros.bags.contract import load_contract
-from vbi_ros.bags.reader import BagData, Series, load
+from vbi_ros.bags.reader import Series
 from vbi_ros.bags.writer import BagWriter
 from vbi_ros.errors import ConfigError
+from vbi_ros.shm.bagstream import index_bag, iter_chunks, read_strings_topic
 from vbi_ros.shm.config import MonitorConfig
 from vbi_ros.shm.identify import require_pyoma2
 from vbi_ros.shm.messages import Encoder, topics
@@ -52,16 +53,17 @@ class MonitorRun:
     truth_state: Series | None = None   # the input's /vbi/ground_truth/state Series (T, E/E_ref)
 
 
-def select_sensors(bag: BagData, sensors=None) -> dict:
-    """sensor id -> Series of the bag's bridge accelerometers (all, or ``sensors`` ids or
-    topic names); ConfigError naming what is there if none or an unknown one."""
+def select_sensors(bag, sensors=None) -> dict:
+    """sensor id -> topic info of the bag's bridge accelerometers (all, or ``sensors`` ids or
+    topic names); ConfigError naming what is there if none or an unknown one. ``bag``: a
+    :class:`~vbi_ros.bags.reader.BagData` or a :class:`~vbi_ros.shm.bagstream.BagIndex`."""
     found = bag.sensors(ACCEL_KEY)
     if not found:
         raise ConfigError(f"{bag.path}: no bridge accelerometer topics (/vbi/bridge/accel/<id>) "
                           "to monitor")
     if not sensors:
         return dict(sorted(found.items()))
-    by_topic = {s.topic: k for k, s in found.items()}
+    by_topic = {getattr(s, "topic", getattr(s, "name", None)): k for k, s in found.items()}
     out = {}
     for name in sensors:
         key = by_topic.get(name, name)
@@ -72,9 +74,16 @@ def select_sensors(bag: BagData, sensors=None) -> dict:
     return out
 
 
-def _check_length(series: dict, config: MonitorConfig) -> None:
-    spans = {k: (float(s.t[-1] - s.t[0]) + float(np.median(np.diff(s.t))) if len(s) > 2 else 0.0)
-             for k, s in series.items()}
+def _check_length(topics: dict, config: MonitorConfig) -> None:
+    """Window longer than the data, or too few windows (from the index's counts and log-time
+    spans: a sample period is added to the span of the samples)."""
+    spans = {}
+    for k, t in topics.items():
+        if t.count > 2:
+            span = (t.last_ns - t.first_ns) / 1e9
+            spans[k] = span + span / (t.count - 1)
+        else:
+            spans[k] = 0.0
     shortest = min(spans, key=lambda k: spans[k])
     d = spans[shortest]
     if config.window_s > d + 1e-9:
@@ -90,52 +99,67 @@ def _check_length(series: dict, config: MonitorConfig) -> None:
 
 def monitor_bag(bag_dir, config: MonitorConfig, sensors=None, temperature_topic: str | None = None,
                 chunk_s: float | None = None) -> MonitorRun:
-    """Run :class:`MonitorPipeline` over a bag's accelerometers (fed in time chunks of
-    ``chunk_s`` s, default ``step_s``; the result does not depend on it).
+    """Run :class:`MonitorPipeline` over a bag's accelerometers, streamed chunk by chunk
+    (:mod:`~vbi_ros.shm.bagstream`: memory bounded by the window, not the bag). The
+    pipeline's result does not depend on how the samples are chunked; ``chunk_s`` is kept
+    for callers that fed fixed time chunks and is ignored (the MCAP chunks are used).
 
     Raises ConfigError (no accelerometers, window longer than the data, too few windows,
     pyOMA2 missing) or BagError (unreadable bag).
     """
     require_pyoma2()
-    bag = load(bag_dir)
-    series = select_sensors(bag, sensors)
-    _check_length(series, config)
-    temp = None
-    if temperature_topic:
-        temp = bag.topics.get(temperature_topic)
-        if temp is None:
-            raise ConfigError(f"temperature topic {temperature_topic} is not in {bag.path}")
-    pipe = MonitorPipeline(list(series), config, temperature=temp is not None)
+    index = index_bag(bag_dir)
+    chosen = select_sensors(index, sensors)
+    _check_length(chosen, config)
+    if temperature_topic and temperature_topic not in index.topics:
+        raise ConfigError(f"temperature topic {temperature_topic} is not in {index.path}")
+    contract = load_contract()
+    by_topic = {t.name: k for k, t in chosen.items()}
+    value_path = {t.name: contract.topics[ACCEL_KEY].primary.path for t in chosen.values()}
+    wanted = list(by_topic) + ([temperature_topic] if temperature_topic else [])
+    has_state = STATE_TOPIC in index.topics and index.topics[STATE_TOPIC].count > 0
+    if has_state:
+        wanted.append(STATE_TOPIC)
+    pipe = MonitorPipeline(list(chosen), config, temperature=bool(temperature_topic))
     results: list[WindowResult] = []
-    chunk = float(chunk_s or config.step_s)
-    t0 = min(float(s.t[0]) for s in series.values())
-    t1 = max(float(s.t[-1]) for s in series.values())
-    if temp is not None:
-        # sensor_msgs/Temperature has a fixed layout: the reader decodes it in bulk (its
-        # ``temperature`` field); a message the fixed layout cannot hold comes decoded one by one
-        tv = (np.asarray(temp["temperature"], dtype=float) if temp.messages is None
-              else np.array([m.temperature for m in temp.messages], dtype=float))
-    edge = t0
-    while edge <= t1:
-        hi = edge + chunk
-        if temp is not None:
-            sel = (temp.t >= edge) & (temp.t < hi)
-            results += pipe.push_temperature(temp.t[sel], tv[sel])
-        for k, s in series.items():
-            sel = (s.t >= edge) & (s.t < hi)
-            results += pipe.push(k, s.t[sel], s.value[sel])
-        edge = hi
+    state_parts: list[tuple] = []
+    epoch = index.sim_epoch
+    for part in iter_chunks(index, wanted):
+        if temperature_topic in part:
+            dec, f = part[temperature_topic]
+            results += pipe.push_temperature(f["stamp_ns"] / 1e9 - epoch,
+                                             dec.component(f, "temperature"))
+        for name, key in by_topic.items():
+            if name in part:
+                dec, f = part[name]
+                results += pipe.push(key, f["stamp_ns"] / 1e9 - epoch,
+                                     dec.component(f, value_path[name]))
+        if has_state and STATE_TOPIC in part:
+            dec, f = part[STATE_TOPIC]
+            state_parts.append((dec, f))
     results += pipe.finish()
     if pipe.problem:
-        raise ConfigError(f"{bag.path}: {pipe.problem}; train longer (training_windows) or "
+        raise ConfigError(f"{index.path}: {pipe.problem}; train longer (training_windows) or "
                           "check the band (fmin_hz, fmax_hz)")
-    gt = bag.topics.get(TRUTH_TOPIC)
-    truth_msgs = [] if gt is None else [(int(log), encode_string(text))
-                                        for log, text in zip(gt.log_time, gt.messages)]
-    st = bag.topics.get(STATE_TOPIC)
-    return MonitorRun(bag.path, list(series), config, results, bag.sim_epoch, truth_msgs,
-                      bag.ground_truth, list(pipe.buffer.skipped), list(pipe.tracks),
-                      st if st is not None and len(st) else None)
+    texts = read_strings_topic(index, TRUTH_TOPIC) if TRUTH_TOPIC in index.topics else []
+    truth_msgs = [(log, encode_string(text)) for log, text in texts]
+    gt = index.ground_truth
+    if not gt and texts and "vbi_ros.ground_truth" not in index.custom_data:
+        try:
+            gt = json.loads(texts[-1][1])     # as the full reader: the last message
+        except ValueError:
+            gt = {}
+    truth_state = None
+    if state_parts:
+        dec = state_parts[0][0]
+        cat = {k: np.concatenate([f[k] for _, f in state_parts]) for k in state_parts[0][1]}
+        log = cat.pop("log_time")
+        stamp = cat.pop("stamp_ns") / 1e9
+        spec = index.topics[STATE_TOPIC]
+        truth_state = Series(STATE_TOPIC, spec.type, spec.key, spec.ids, log, stamp,
+                             stamp - epoch, cat, None, None, dec)
+    return MonitorRun(index.path, list(chosen), config, results, epoch, truth_msgs,
+                      gt, list(pipe.buffer.skipped), list(pipe.tracks), truth_state)
 
 
 CSV_FIELDS = ("window", "t_start_s", "t_end_s", "state", "indicator", "threshold", "dof",
