@@ -1,13 +1,14 @@
 """The pipeline's parts against independent answers (no pyOMA2 needed here)."""
 import numpy as np
 import pytest
+from scipy import stats
 
 from vbi_ros.errors import ConfigError
 from vbi_ros.shm.alarm import ALARM, NORMAL, AlarmState
 from vbi_ros.shm.compensation import TemperatureModel
 from vbi_ros.shm.config import MonitorConfig
 from vbi_ros.shm.identify import Mode, mac, real_shape
-from vbi_ros.shm.indicator import Hotelling
+from vbi_ros.shm.indicator import Hotelling, overlap_correlation, phase2_limits
 from vbi_ros.shm.tracking import build_tracks, match, track_frequencies
 from vbi_ros.shm.windows import WindowBuffer
 
@@ -88,6 +89,61 @@ def test_hotelling_phase_ii_limit_gives_the_false_alarm_rate():
         assert dof == 3
     sigma = np.sqrt(alpha * (1 - alpha) / trials)
     assert abs(hits / trials - alpha) < 4 * sigma
+
+
+def _overlapping_window_features(rng, sets, n_windows, m, p):
+    """Features known by construction: each window's value is the mean of m white cells
+    (one cell per step), consecutive windows sharing m - 1 cells (overlap (m-1)/m)."""
+    cells = rng.standard_normal((sets, n_windows + m - 1, p))
+    c = np.concatenate([np.zeros((sets, 1, p)), np.cumsum(cells, axis=1)], axis=1)
+    return (c[:, m:] - c[:, :-m]) / np.sqrt(m)
+
+
+@pytest.mark.parametrize("n, m, p, alpha", [(30, 4, 6, 0.01), (30, 4, 1, 0.01),
+                                             (60, 10, 3, 0.01), (30, 4, 3, 0.002)])
+def test_phase2_limit_of_overlapping_windows_gives_the_false_alarm_rate(n, m, p, alpha):
+    """Independent answer: training windows overlapping by (m-1)/m (window m steps long,
+    one step apart), features = window means of white noise, so correlated exactly as the
+    overlap; a new, independent window exceeds the limit with probability alpha (binomial
+    bound over 40000 training sets, each scored on one new window; generated here by a
+    different construction and seed than the limit's Monte Carlo). The classical limit for
+    independent windows is exceeded far more often (the intact monitoring-hour's alarm)."""
+    step, window = 30.0, 30.0 * m
+    times = window + step * np.arange(n)
+    limits = phase2_limits(times, window, p, alpha)
+    chart = Hotelling(alpha, window_s=window).fit(
+        np.random.default_rng(0).standard_normal((n, p)), times)
+    np.testing.assert_array_equal(chart.limits, limits)
+    rng = np.random.default_rng(101)
+    trials, hits, classic = 40000, 0, 0
+    ucl_classic = p * (n + 1) * (n - 1) / (n * (n - p)) * stats.f.ppf(1 - alpha, p, n - p)
+    for k in range(0, trials, 4000):
+        x = _overlapping_window_features(rng, 4000, n, m, p) * [1.0, 2.0, 0.5, 3.0, 1.0, 1.5][:p]
+        new = rng.standard_normal((4000, p)) * [1.0, 2.0, 0.5, 3.0, 1.0, 1.5][:p]
+        d = new - x.mean(axis=1)
+        xc = x - x.mean(axis=1, keepdims=True)
+        cov = np.einsum("sij,sik->sjk", xc, xc) / (n - 1)
+        t2 = np.einsum("sj,sj->s", d, np.linalg.solve(cov, d[..., None])[..., 0])
+        hits += int(np.sum(t2 > limits[p - 1]))
+        classic += int(np.sum(t2 > ucl_classic))
+    sigma = np.sqrt(alpha * (1 - alpha) / trials)
+    # 4 sigma of the test's binomial count plus the limit's own Monte Carlo error (its
+    # quantile uses >= 400 draws beyond it: ~5 % of alpha)
+    assert abs(hits / trials - alpha) < 4 * sigma + 0.1 * alpha, hits / trials
+    if p > 1:
+        assert classic / trials > 3 * alpha
+
+
+def test_phase2_limit_without_overlap_is_the_classical_closed_form():
+    from scipy import stats as st
+    times = 60.0 * np.arange(1, 21)
+    lim = phase2_limits(times, 60.0, 3, 0.01)
+    for p in (1, 2, 3):
+        n = 20
+        assert lim[p - 1] == pytest.approx(p * (n + 1) * (n - 1) / (n * (n - p))
+                                           * st.f.ppf(0.99, p, n - p), rel=1e-12)
+    assert overlap_correlation([0.0, 30.0, 90.0, 200.0], 120.0)[0].tolist() == \
+        [1.0, 0.75, 0.25, 0.0]
 
 
 def test_hotelling_scores_a_subset_and_drops_rarely_found_tracks():

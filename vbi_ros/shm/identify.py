@@ -20,7 +20,7 @@ from vbi_ros.errors import ConfigError
 from vbi_ros.shm.config import MonitorConfig
 
 __all__ = ["EXTRA_HINT", "CLUSTERING_STEPS", "Mode", "require_pyoma2", "band", "real_shape",
-           "identify", "mac"]
+           "identify", "mac", "SSI_HC"]
 
 EXTRA_HINT = "pip install 'vbi_ros[shm]'"
 
@@ -35,6 +35,14 @@ def CLUSTERING_STEPS(Step1, Step2, Step3, freqlim):   # noqa: N802 - a table, wr
             Step2(distance=["dfn", "dMAC"], algo="hierarc", dc=0.02, linkage="single"),
             Step3(post_proc=["damp_IQR", "1xorder", "min_size_pctg"], min_pctg=0.4,
                   select="medoid", freqlim=freqlim))
+
+
+#: the SSI stage's own hard criteria: only its damping limit. Its default MPC and MPD limits
+#: (0.5, 0.5) are looser than the clustering's step 1 (pyOMA2's Step1 defaults: MPC >= 0.8,
+#: MPD <= 0.3), which rejects every pole they would and looks at each pole alone, so
+#: applying them first changed no result (checked on monitoring-hour windows) and cost
+#: ~15 % of a window's identification.
+SSI_HC = {"xi_max": 0.2, "mpc_lim": None, "mpd_lim": None, "CoV_max": None}
 
 
 @dataclass(frozen=True)
@@ -99,7 +107,7 @@ def identify(data: np.ndarray, fs: float, config: MonitorConfig) -> list[Mode]:
         setup = SingleSetup(data, fs=fs)
         if config.decimate > 1:
             setup.decimate_data(q=config.decimate)
-        alg = SSI(name="ssi", method="cov", br=config.br, ordmax=config.ordmax)
+        alg = SSI(name="ssi", method="cov", br=config.br, ordmax=config.ordmax, hc=SSI_HC)
         setup.add_algorithms(alg)
         setup.run_by_name("ssi")
         steps = CLUSTERING_STEPS(Step1, Step2, Step3, (fmin, fmax))

@@ -65,7 +65,7 @@ class WindowResult:
 
 @dataclass
 class _Training:
-    windows: list = field(default_factory=list)   # (modes, temperature): no samples kept
+    windows: list = field(default_factory=list)   # (modes, temperature, t_end): no samples
 
 
 class MonitorPipeline:
@@ -90,7 +90,7 @@ class MonitorPipeline:
         self._training = _Training()
         self.tracks: list[Track] = []
         self.model = TemperatureModel()
-        self.chart = Hotelling(config.false_alarm_rate)
+        self.chart = Hotelling(config.false_alarm_rate, window_s=config.window_s)
         self.alarm = AlarmState(config.alarm_after, config.clear_after)
         self.trained = False
         self.processed = 0
@@ -147,7 +147,7 @@ class MonitorPipeline:
         temp = self._temperature(w)
         self.processed += 1
         if not self.trained:
-            self._training.windows.append((modes, temp))
+            self._training.windows.append((modes, temp, w.t_end))
             if len(self._training.windows) >= self.config.training_windows:
                 self._train()
             return WindowResult(w.index, w.t_start, w.t_end,
@@ -159,22 +159,23 @@ class MonitorPipeline:
 
     def _train(self) -> None:
         wins = self._training.windows
-        self.tracks = build_tracks([m for m, _ in wins], self.config)
+        self.tracks = build_tracks([m for m, _, _ in wins], self.config)
         self.trained = True
         if not self.tracks:
             self.problem = (f"no mode was found in >= {self.config.min_presence:.0%} of the "
                             f"{len(wins)} training windows")
             return
-        rows, temps = [], []
-        for modes, temp in wins:   # replay training in order: tracks follow as live
+        rows, temps, ends = [], [], []
+        for modes, temp, t_end in wins:   # replay training in order: tracks follow as live
             assigned = match(modes, self.tracks, self.config)
             rows.append(track_frequencies(modes, assigned, len(self.tracks)))
             temps.append(temp)
+            ends.append(t_end)
         freqs = np.array(rows)
         self.model.fit(freqs, np.array(temps))
         resid = np.array([self.model.residual(f, t) for f, t in zip(freqs, temps)])
         try:
-            self.chart.fit(resid)
+            self.chart.fit(resid, np.array(ends))
         except ValueError as exc:
             self.problem = str(exc)
         self._training.windows = []   # keep no raw data
