@@ -1,25 +1,37 @@
 """Acceptance of the reference SHM pipeline on a monitoring preset: detection and false alarms.
 
-Run: ``.venv/bin/python benchmarks/bench_shm_acceptance.py [monitoring-hour] [--out DIR]``
-(needs the [shm] extra; monitoring-hour: ~1 min to simulate each bag, ~5 min to monitor each
-on a loaded 2-core machine). Simulates the preset twice, as published (a crack appearing and
-growing) and intact (``--set damage=null``: same traffic, temperature, ambient excitation and
-noise seeds), runs ``vbi-ros monitor`` with the preset's settings
-(:mod:`vbi_ros.shm.presets`, the ones ``vbi-ros demo --monitor`` uses) and the scenario's
-temperature sensor, scores both (``vbi-ros score``) and prints the detection delay per
-onset, the false alarms before the onset and on the intact run, and the wall times.
-Numbers of the last run: docs/shm.md, "Acceptance runs".
+Run: ``.venv/bin/python benchmarks/bench_shm_acceptance.py [monitoring-hour|monitoring-day]
+[--out DIR] [--bags DAMAGED INTACT]`` (needs the [shm] extra). Simulates the preset twice,
+as published (a crack appearing and growing) and intact (``--set damage=null``: same traffic,
+temperature, ambient excitation and noise seeds) -- or takes two bags made so (``--bags``)
+-- runs ``vbi-ros monitor`` with the preset's settings (:mod:`vbi_ros.shm.presets`, the ones
+``vbi-ros demo --monitor`` uses) and the scenario's temperature sensor, scores both
+(``vbi-ros score``) and prints the detection delay per onset, the false alarms before the
+onset and on the intact run, the wall times, and what the physics allows: per damage state,
+the truth's frequency change of each tracked mode against the intact run's window-to-window
+scatter of its temperature-compensated frequency (z = change / scatter), combined over the
+modes as a Mahalanobis distance D per window, and D * sqrt(state duration / window) (the
+state's independent windows). Costs here (2 cores shared): monitoring-hour ~1 min to simulate
+and ~3-5 min to monitor each bag; monitoring-day ~46 min to simulate each bag (issue 15) and
+roughly 24x the hour's windows-per-second to monitor. Numbers of the last run: docs/shm.md,
+"Acceptance runs".
 """
 from __future__ import annotations
 
 import argparse
+import csv
+import dataclasses
 import json
+import math
 import subprocess
 import sys
 import tempfile
 import time
 from pathlib import Path
 
+import numpy as np
+
+from vbi_ros.shm.config import MonitorConfig
 from vbi_ros.shm.presets import monitor_setup
 from vbi_ros.sim.scenario import load_scenario
 
@@ -32,27 +44,79 @@ def _run(args: list[str]) -> float:
     return time.monotonic() - t0
 
 
-def accept(scenario: str, out: Path, sets: list[str], label: str, mon_sets=()) -> dict:
+def monitor_options(config: MonitorConfig) -> list[str]:
+    """``vbi-ros monitor`` options for every field that differs from the defaults."""
+    from vbi_ros.cli.monitor import _option
+    default = MonitorConfig()
+    out = []
+    for f in dataclasses.fields(MonitorConfig):
+        v = getattr(config, f.name)
+        if v != getattr(default, f.name):
+            out += [_option(f.name), repr(v)]
+    return out
+
+
+def accept(scenario: str, out: Path, sets: list[str], label: str, mon_sets=(),
+           bag: Path | None = None) -> dict:
     setup = monitor_setup(load_scenario(scenario, overrides=sets), scenario, list(mon_sets))
-    c = setup.config
-    bag, mon = out / f"{label}_bag", out / f"{label}_monitor"
-    t_sim = _run(["simulate", scenario, *sum((["--set", s] for s in sets), []),
-                  "--bag", str(bag), "--quiet"])
-    opts = ["--window", repr(c.window_s), "--step", repr(c.step_s),
-            "--training-windows", str(c.training_windows)]
+    mon = out / f"{label}_monitor"
+    t_sim = None
+    if bag is None:
+        bag = out / f"{label}_bag"
+        t_sim = _run(["simulate", scenario, *sum((["--set", s] for s in sets), []),
+                      "--bag", str(bag), "--quiet"])
+    opts = monitor_options(setup.config)
     if setup.temperature_topic:
         opts += ["--temperature-topic", setup.temperature_topic]
     t_mon = _run(["monitor", str(bag), "--out", str(mon), *opts])
     _run(["score", str(mon / "monitor"), "--out", str(mon / "score")])
     sc = json.loads((mon / "score" / "score.json").read_text())
-    return {"label": label, "sim_s": t_sim, "monitor_s": t_mon, "score": sc,
-            "training_end_s": setup.training_end_s, "figure": str(mon / "score" / "score.png")}
+    return {"label": label, "sim_s": t_sim, "monitor_s": t_mon, "score": sc, "bag": str(bag),
+            "csv": str(mon / "monitor.csv"), "training_end_s": setup.training_end_s,
+            "config": setup.config, "figure": str(mon / "score" / "score.png")}
+
+
+def detectability(intact_csv: str, damaged_bag: str, config: MonitorConfig) -> list[dict]:
+    """Per damage state: truth change per tracked mode / intact scatter, and D (above)."""
+    from vbi_ros.shm.bagstream import index_bag, read_strings_topic
+    rows = list(csv.DictReader(open(intact_csv)))
+    n_tr = sum(1 for k in rows[0] if k.startswith("f") and k.endswith("_hz"))
+    mon = [r for r in rows if r["state"] != "training"]
+    f = np.array([[float(r[f"f{k}_hz"]) for k in range(n_tr)] for r in mon])
+    temp = np.array([float(r["temperature_c"]) for r in mon])
+    ok = np.all(np.isfinite(f), axis=1) & np.isfinite(temp)
+    x = np.column_stack([np.ones(ok.sum()), temp[ok]])
+    resid = f[ok] - x @ np.linalg.lstsq(x, f[ok], rcond=None)[0]
+    cov = np.cov(resid, rowvar=False)
+    fm = f[ok].mean(axis=0)
+    states = [json.loads(t) for _, t in read_strings_topic(index_bag(damaged_bag),
+                                                           "/vbi/ground_truth")]
+    base = np.asarray(states[0]["frequencies_damaged_hz"], dtype=float)
+    mode_of = [int(np.argmin(np.abs(base - fk))) for fk in fm]
+    out = []
+    for i, st in enumerate(states):
+        if not st.get("damaged"):
+            continue
+        rel = np.asarray(st["frequencies_damaged_hz"], dtype=float)[mode_of] / base[mode_of] - 1
+        delta = rel * fm
+        d = math.sqrt(float(delta @ np.linalg.solve(cov, delta)))
+        t0 = float(st.get("t_effective_s", 0.0))
+        t1 = float(states[i + 1].get("t_effective_s")) if i + 1 < len(states) else \
+            float(st.get("duration") or t0 + config.window_s)
+        depth = [c.get("depth") for c in st.get("cracks", []) if isinstance(c, dict)]
+        out.append({"t": t0, "depth_m": depth, "z": (delta / np.sqrt(np.diag(cov))).tolist(),
+                    "rel_change": rel.tolist(), "D_window": d,
+                    "D_state": d * math.sqrt(max(t1 - t0, 0.0) / config.window_s)})
+    return [{"scatter_rel": (np.sqrt(np.diag(cov)) / fm).tolist(), "tracks_hz": fm.tolist(),
+             "truth_modes": [m + 1 for m in mode_of]}] + out
 
 
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("scenario", nargs="?", default="monitoring-hour")
-    ap.add_argument("--out", type=Path, default=None, help="keep the bags here (new dir)")
+    ap.add_argument("--out", type=Path, default=None, help="outputs (and bags) here (new dir)")
+    ap.add_argument("--bags", nargs=2, type=Path, default=None, metavar=("DAMAGED", "INTACT"),
+                    help="use these simulated bags instead of simulating")
     ap.add_argument("--intact-set", action="append", default=None, metavar="PATH=VALUE",
                     help="overrides making the intact variant (default: damage=null)")
     ap.add_argument("--set", action="append", default=[], metavar="PATH=VALUE",
@@ -62,13 +126,15 @@ def main(argv=None) -> int:
     args = ap.parse_args(argv)
     out = args.out or Path(tempfile.mkdtemp(prefix="vbi_shm_accept_"))
     out.mkdir(parents=True, exist_ok=True)
-    runs = [accept(args.scenario, out, args.set, "damaged", args.monitor_set),
+    bags = args.bags or (None, None)
+    runs = [accept(args.scenario, out, args.set, "damaged", args.monitor_set, bags[0]),
             accept(args.scenario, out, args.set + (args.intact_set or ["damage=null"]),
-                   "intact", args.monitor_set)]
+                   "intact", args.monitor_set, bags[1])]
     for r in runs:
         sc = r["score"]
-        print(f"{args.scenario} {r['label']}: simulate {r['sim_s']:.0f} s, monitor "
-              f"{r['monitor_s']:.0f} s wall; training until {r['training_end_s']:g} s")
+        sim = "" if r["sim_s"] is None else f"simulate {r['sim_s']:.0f} s, "
+        print(f"{args.scenario} {r['label']} ({r['bag']}): {sim}monitor {r['monitor_s']:.0f} s "
+              f"wall; training until {r['training_end_s']:g} s")
         for o in sc["onsets"]:
             d = "" if o["delay_s"] is None else f", delay {o['delay_s']:.0f} s"
             print(f"  onset t = {o['t']}: {o['status']}{d}")
@@ -78,7 +144,20 @@ def main(argv=None) -> int:
             print(f"  mode {m['mode']}: truth {m['truth_hz']:.4f} Hz, bias "
                   f"{m['bias_hz']:+.5f} Hz, RMS {100 * m['rms_rel']:.2f} %")
         print(f"  figure: {r['figure']}")
-    print(f"bags and outputs in {out}")
+    det = detectability(runs[1]["csv"], runs[0]["bag"], runs[0]["config"])
+    head, states = det[0], det[1:]
+    print("what the physics allows (intact scatter of the compensated frequencies per window: "
+          + ", ".join(f"{f:.2f} Hz {100 * s:.2f} %" for f, s in
+                      zip(head["tracks_hz"], head["scatter_rel"])) + ")")
+    for s in states:
+        print(f"  state from {s['t']:g} s (crack {s['depth_m']} m): change "
+              + " ".join(f"{100 * c:+.2f}%" for c in s["rel_change"]) + "; z "
+              + " ".join(f"{z:+.1f}" for z in s["z"])
+              + f"; D per window {s['D_window']:.1f}, over the state {s['D_state']:.1f}")
+    (out / "acceptance.json").write_text(json.dumps(
+        {"runs": [{k: v for k, v in r.items() if k != "config"} for r in runs],
+         "detectability": det}, indent=1, default=str))
+    print(f"outputs in {out}")
     return 0
 
 

@@ -201,3 +201,32 @@ def test_tracking_by_frequency_and_mac():
     assert tracks[0].f_last == 2.66                  # the track follows the drift
     far = match([Mode(2.66 * 1.06, 0.01, s1)], tracks, cfg)
     assert far == [(None, None)]                     # beyond freq_tol of the last value
+
+
+def test_phase2_limit_counts_the_degrees_of_freedom_of_the_temperature_regression():
+    """Independent answer: residuals of a straight-line fit on a covariate over overlapping
+    windows (features built as window means of white noise); a new window at the
+    covariate's mean exceeds the limit with probability alpha; the limit without the
+    regression's degree of freedom is exceeded more often."""
+    n, m, p, alpha = 30, 4, 3, 0.01
+    times = 120.0 + 30.0 * np.arange(n)
+    temp = np.sin(np.arange(n) / 5.0)
+    design = np.column_stack([np.ones(n), temp])
+    lim = phase2_limits(times, 120.0, p, alpha, design)
+    lim_mean = phase2_limits(times, 120.0, p, alpha)
+    assert lim[p - 1] > lim_mean[p - 1]
+    q, _ = np.linalg.qr(design)
+    rng = np.random.default_rng(202)
+    hits = hits_mean = 0
+    trials = 40000
+    for _ in range(trials // 4000):
+        x = _overlapping_window_features(rng, 4000, n, m, p)
+        e = x - np.einsum("ik,skj->sij", q, np.einsum("ik,sij->skj", q, x))
+        cov = np.einsum("sij,sik->sjk", e, e) / (n - 1)
+        d = rng.standard_normal((4000, p)) - x.mean(axis=1)
+        t2 = np.einsum("sj,sj->s", d, np.linalg.solve(cov, d[..., None])[..., 0])
+        hits += int(np.sum(t2 > lim[p - 1]))
+        hits_mean += int(np.sum(t2 > lim_mean[p - 1]))
+    sigma = np.sqrt(alpha * (1 - alpha) / trials)
+    assert abs(hits / trials - alpha) < 4 * sigma + 0.1 * alpha, hits / trials
+    assert hits_mean / trials > alpha + 4 * sigma

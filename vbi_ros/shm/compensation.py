@@ -63,6 +63,15 @@ class TemperatureModel:
             return np.full_like(self.a, np.nan)
         return self.a + self.b * float(temperature)
 
+    def design(self, temps) -> np.ndarray:
+        """(N, k) regressors of windows at ``temps`` (deg C): [1, T] with temperature, [1]
+        without (the control chart's limit accounts for the degrees of freedom they take)."""
+        temps = np.asarray(temps, dtype=float).reshape(-1)
+        if not self.uses_temperature:
+            return np.ones((len(temps), 1))
+        return np.column_stack([np.ones(len(temps)), np.where(np.isfinite(temps), temps,
+                                                               self.t_mean)])
+
     def inflation(self, temperature: float) -> float:
         """(1 + 1/N + (T - Tm)^2/Sxx) / (1 + 1/N): 1 without temperature."""
         if not self.uses_temperature or temperature is None or not np.isfinite(temperature):

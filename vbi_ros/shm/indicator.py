@@ -92,17 +92,27 @@ def _sampler(times: np.ndarray, window_s: float):
     return draw_chol
 
 
-def phase2_limits(times, window_s: float, p: int, alpha: float,
+def phase2_limits(times, window_s: float, p: int, alpha: float, design=None,
                   seed: int = SEED) -> np.ndarray:
     """UCL(p') for p' = 1..p (array index p' - 1) of training windows ending at ``times``
-    (s), ``window_s`` long, for a per-window false-alarm probability ``alpha``. Windows that
-    do not overlap (every spacing >= window_s) give the classical closed form; otherwise
-    the Monte Carlo quantile described in the module docstring."""
-    t = np.sort(np.asarray(times, dtype=float))
+    (s, increasing), ``window_s`` long, for a per-window false-alarm probability ``alpha``.
+
+    ``design`` (N, k): the covariates the residuals were regressed on over the training
+    windows, a constant column first (e.g. [1, T]); None: the constant alone (residual =
+    deviation from the mean). The training residuals are then the rows' projections off
+    the design, so S has N - k degrees of freedom; the new window is taken at the
+    covariates' mean (away from it, :meth:`Hotelling.score`'s leverage inflation applies).
+    Windows that do not overlap (every spacing >= window_s) with the constant alone give
+    the classical closed form; otherwise the Monte Carlo quantile of the module docstring."""
+    t = np.asarray(times, dtype=float)
     n = len(t)
     if n <= p:
         raise ValueError(f"{n} training windows cannot give a limit for {p} variables")
-    if n < 2 or np.min(np.diff(t)) >= window_s:
+    if n > 1 and np.any(np.diff(t) <= 0):
+        raise ValueError("training window times must increase")
+    x = np.ones((n, 1)) if design is None else np.asarray(design, dtype=float).reshape(n, -1)
+    q, _ = np.linalg.qr(x)
+    if q.shape[1] == 1 and (n < 2 or np.min(np.diff(t)) >= window_s):
         return np.array([_classical(n, k, alpha) for k in range(1, p + 1)])
     draw = _sampler(t, window_s)
     rng = np.random.default_rng(seed)
@@ -113,18 +123,18 @@ def phase2_limits(times, window_s: float, p: int, alpha: float,
     done = 0
     while done < sets:
         b = min(_BATCH, sets - done)
-        x = draw(rng, b, p)                                  # (b, n, p) training rows
-        mean = x.mean(axis=1)
-        d = x - mean[:, None, :]
+        z = draw(rng, b, p)                                  # (b, n, p) training rows
+        mean = z.mean(axis=1)
+        d = z - np.einsum("ik,bkj->bij", q, np.einsum("ik,bij->bkj", q, z))   # (I - H) z
         cov = np.einsum("bij,bik->bjk", d, d) / (n - 1)
         chol = np.linalg.cholesky(cov)                       # (b, p, p)
         new = rng.standard_normal((b, per_set, p)) - mean[:, None, :]
         # forward substitution: the first p' components of L^-1 d give T^2 on p' variables
-        z = np.empty_like(new)
+        y = np.empty_like(new)
         for k in range(p):
-            acc = new[:, :, k] - np.einsum("bj,bsj->bs", chol[:, k, :k], z[:, :, :k])
-            z[:, :, k] = acc / chol[:, k, k][:, None]
-        out.append(np.cumsum(z * z, axis=2).reshape(-1, p))
+            acc = new[:, :, k] - np.einsum("bj,bsj->bs", chol[:, k, :k], y[:, :, :k])
+            y[:, :, k] = acc / chol[:, k, k][:, None]
+        out.append(np.cumsum(y * y, axis=2).reshape(-1, p))
         done += b
     t2 = np.concatenate(out)
     return np.quantile(t2, 1.0 - alpha, axis=0)
@@ -148,9 +158,11 @@ class Hotelling:
         self.n = 0
         self.limits = np.zeros(0)                        # UCL(p') at index p' - 1
 
-    def fit(self, residuals: np.ndarray, times=None) -> Hotelling:
+    def fit(self, residuals: np.ndarray, times=None, design=None) -> Hotelling:
         """``residuals`` (N, p) with NaN where a track was missing; ``times`` (N,) the
-        training windows' end times (s), or None (independent windows)."""
+        training windows' end times (s), or None (independent windows); ``design`` (N, k)
+        the covariates the residuals were regressed on, constant first (None: the mean
+        alone; see :func:`phase2_limits`)."""
         r = np.asarray(residuals, dtype=float)
         keep = [k for k in range(r.shape[1]) if np.isfinite(r[:, k]).any()]
         while keep:
@@ -173,7 +185,8 @@ class Hotelling:
                                     for k in range(1, len(keep) + 1)])
         else:
             t = np.asarray(times, dtype=float)[rows]
-            self.limits = phase2_limits(t, float(self.window_s), len(keep), self.alpha)
+            x = None if design is None else np.asarray(design, dtype=float)[rows]
+            self.limits = phase2_limits(t, float(self.window_s), len(keep), self.alpha, x)
         return self
 
     def threshold(self, p: int) -> float:

@@ -175,7 +175,7 @@ class MonitorPipeline:
         self.model.fit(freqs, np.array(temps))
         resid = np.array([self.model.residual(f, t) for f, t in zip(freqs, temps)])
         try:
-            self.chart.fit(resid, np.array(ends))
+            self.chart.fit(resid, np.array(ends), self.model.design(np.array(temps)))
         except ValueError as exc:
             self.problem = str(exc)
         self._training.windows = []   # keep no raw data
