@@ -69,6 +69,20 @@ def test_monitor_writes_a_harness_bag_and_a_csv_that_score_reads(small_bag, tmp_
     _one_line_error(capsys, "already exists")
 
 
+@pytest.mark.slow
+def test_identifying_in_worker_processes_gives_the_same_results(small_bag, tmp_path, capsys):
+    pytest.importorskip("pyoma2")
+    outs = []
+    for jobs in ("1", "2"):
+        out = tmp_path / f"j{jobs}"
+        assert main(["monitor", str(small_bag), "--out", str(out), "--jobs", jobs, *OPTS]) == 0
+        outs.append((out / "monitor.csv").read_text())
+    assert outs[0] == outs[1]
+    assert main(["monitor", str(small_bag), "--out", str(tmp_path / "j0"), "--jobs", "0",
+                 *OPTS]) == 2
+    _one_line_error(capsys, "--jobs 0 must be >= 1")
+
+
 def test_bag_without_accelerometers(tmp_path, capsys):
     pytest.importorskip("pyoma2")
     bag = outputs_bag(tmp_path / "o", [], [(0.0, truth([1.0]))])

@@ -55,6 +55,9 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
                    help="accelerometer ids or topics to use (default: all in the bag)")
     p.add_argument("--temperature-topic", metavar="TOPIC", default="",
                    help="a sensor_msgs/msg/Temperature topic for the temperature compensation")
+    p.add_argument("--jobs", type=int, default=1, metavar="N",
+                   help="identify N windows at once in worker processes (same results; "
+                        "default 1)")
     add_config_arguments(p)
     p.set_defaults(func=run)
     return p
@@ -63,9 +66,12 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
 def run(args) -> int:
     from vbi_ros.shm.bagrun import monitor_bag, write_outputs
     config = config_from(args)
+    if args.jobs < 1:
+        from vbi_ros.errors import ConfigError
+        raise ConfigError(f"--jobs {args.jobs} must be >= 1")
     sensors = [s for s in args.sensors.split(",") if s]
     run_ = monitor_bag(args.bag, config, sensors=sensors or None,
-                       temperature_topic=args.temperature_topic or None)
+                       temperature_topic=args.temperature_topic or None, jobs=args.jobs)
     written = write_outputs(run_, args.out)
     states: dict[str, int] = {}
     for r in run_.results:

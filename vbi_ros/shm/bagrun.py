@@ -98,11 +98,12 @@ def _check_length(topics: dict, config: MonitorConfig) -> None:
 
 
 def monitor_bag(bag_dir, config: MonitorConfig, sensors=None, temperature_topic: str | None = None,
-                chunk_s: float | None = None) -> MonitorRun:
+                chunk_s: float | None = None, jobs: int = 1) -> MonitorRun:
     """Run :class:`MonitorPipeline` over a bag's accelerometers, streamed chunk by chunk
     (:mod:`~vbi_ros.shm.bagstream`: memory bounded by the window, not the bag). The
     pipeline's result does not depend on how the samples are chunked; ``chunk_s`` is kept
     for callers that fed fixed time chunks and is ignored (the MCAP chunks are used).
+    ``jobs`` > 1 identifies that many windows at once in worker processes (same results).
 
     Raises ConfigError (no accelerometers, window longer than the data, too few windows,
     pyOMA2 missing) or BagError (unreadable bag).
@@ -113,31 +114,39 @@ def monitor_bag(bag_dir, config: MonitorConfig, sensors=None, temperature_topic:
     _check_length(chosen, config)
     if temperature_topic and temperature_topic not in index.topics:
         raise ConfigError(f"temperature topic {temperature_topic} is not in {index.path}")
-    contract = load_contract()
     by_topic = {t.name: k for k, t in chosen.items()}
-    value_path = {t.name: contract.topics[ACCEL_KEY].primary.path for t in chosen.values()}
+    value_path = {t.name: load_contract().topics[ACCEL_KEY].primary.path
+                  for t in chosen.values()}
     wanted = list(by_topic) + ([temperature_topic] if temperature_topic else [])
     has_state = STATE_TOPIC in index.topics and index.topics[STATE_TOPIC].count > 0
     if has_state:
         wanted.append(STATE_TOPIC)
-    pipe = MonitorPipeline(list(chosen), config, temperature=bool(temperature_topic))
+    pool = None
+    if jobs > 1:
+        from concurrent.futures import ProcessPoolExecutor
+        pool = ProcessPoolExecutor(max_workers=jobs)
+    pipe = MonitorPipeline(list(chosen), config, temperature=bool(temperature_topic),
+                           executor=pool, max_ahead=2 * jobs)
     results: list[WindowResult] = []
     state_parts: list[tuple] = []
     epoch = index.sim_epoch
-    for part in iter_chunks(index, wanted):
-        if temperature_topic in part:
-            dec, f = part[temperature_topic]
-            results += pipe.push_temperature(f["stamp_ns"] / 1e9 - epoch,
-                                             dec.component(f, "temperature"))
-        for name, key in by_topic.items():
-            if name in part:
-                dec, f = part[name]
-                results += pipe.push(key, f["stamp_ns"] / 1e9 - epoch,
-                                     dec.component(f, value_path[name]))
-        if has_state and STATE_TOPIC in part:
-            dec, f = part[STATE_TOPIC]
-            state_parts.append((dec, f))
-    results += pipe.finish()
+    try:
+        for part in iter_chunks(index, wanted):
+            if temperature_topic in part:
+                dec, f = part[temperature_topic]
+                results += pipe.push_temperature(f["stamp_ns"] / 1e9 - epoch,
+                                                 dec.component(f, "temperature"))
+            for name, key in by_topic.items():
+                if name in part:
+                    dec, f = part[name]
+                    results += pipe.push(key, f["stamp_ns"] / 1e9 - epoch,
+                                         dec.component(f, value_path[name]))
+            if has_state and STATE_TOPIC in part:
+                state_parts.append(part[STATE_TOPIC])
+        results += pipe.finish()
+    finally:
+        if pool is not None:
+            pool.shutdown(cancel_futures=True)
     if pipe.problem:
         raise ConfigError(f"{index.path}: {pipe.problem}; train longer (training_windows) or "
                           "check the band (fmin_hz, fmax_hz)")

@@ -15,6 +15,7 @@ from __future__ import annotations
 import math
 import time
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 
@@ -27,6 +28,14 @@ from vbi_ros.shm.tracking import Track, build_tracks, match, track_frequencies
 from vbi_ros.shm.windows import Window, WindowBuffer
 
 __all__ = ["MonitorPipeline", "WindowResult", "TrackedMode", "TRAINING", "NORMAL", "ALARM"]
+
+
+def identify_timed(data, fs: float, config: MonitorConfig) -> tuple[list[Mode], float]:
+    """:func:`~vbi_ros.shm.identify.identify` and its wall time (s); a module-level function
+    so a process pool can run it."""
+    t0 = time.perf_counter()
+    modes = identify(data, fs, config)
+    return modes, time.perf_counter() - t0
 
 
 @dataclass(frozen=True)
@@ -76,9 +85,16 @@ class MonitorPipeline:
         config: :class:`MonitorConfig`.
         temperature: whether a temperature stream will be pushed (windows then wait for a
             temperature sample at or after their end, or for :meth:`finish`).
+        executor: a :class:`concurrent.futures.Executor` to identify windows on (several
+            at once); None: identify in the calling thread. Tracking, compensation and the
+            chart stay in window order, so the results are the same (tested); with an
+            executor a result comes back once its identification is done (at the latest
+            when ``max_ahead`` windows wait, or at :meth:`finish`).
+        max_ahead: windows identified ahead at most (their samples are held meanwhile).
     """
 
-    def __init__(self, sensors, config: MonitorConfig, temperature: bool = False):
+    def __init__(self, sensors, config: MonitorConfig, temperature: bool = False,
+                 executor=None, max_ahead: int = 4):
         self.sensors = list(sensors)
         self.config = config
         self.buffer = WindowBuffer(self.sensors, config.window_s, config.step_s)
@@ -86,7 +102,9 @@ class MonitorPipeline:
         self._temp_t: list[np.ndarray] = []
         self._temp_v: list[np.ndarray] = []
         self._temp_last = -math.inf
-        self._pending: list[Window] = []
+        self._pending: list[tuple[Window, Any]] = []   # (window, Future or None)
+        self.executor = executor
+        self.max_ahead = max(1, int(max_ahead))
         self._training = _Training()
         self.tracks: list[Track] = []
         self.model = TemperatureModel()
@@ -103,7 +121,10 @@ class MonitorPipeline:
         new = self.buffer.push(sensor, t, values)
         if new:
             band(self.config, new[0].fs)   # fmax above Nyquist: one clear error, early
-        self._pending.extend(new)
+        for w in new:
+            fut = (None if self.executor is None
+                   else self.executor.submit(identify_timed, w.data, w.fs, self.config))
+            self._pending.append((w, fut))
         return self._process(final=False)
 
     def push_temperature(self, t, values) -> list[WindowResult]:
@@ -133,17 +154,19 @@ class MonitorPipeline:
     def _process(self, final: bool) -> list[WindowResult]:
         out = []
         while self._pending:
-            w = self._pending[0]
+            w, fut = self._pending[0]
             if self.with_temperature and not final and self._temp_last < w.t_end:
                 break
+            if (fut is not None and not final and not fut.done()
+                    and len(self._pending) <= self.max_ahead):
+                break
             self._pending.pop(0)
-            out.append(self._one(w))
+            out.append(self._one(w, None if fut is None else fut.result()))
         return out
 
-    def _one(self, w: Window) -> WindowResult:
-        t0 = time.perf_counter()
-        modes = identify(w.data, w.fs, self.config)
-        wall = time.perf_counter() - t0
+    def _one(self, w: Window, identified=None) -> WindowResult:
+        modes, wall = (identify_timed(w.data, w.fs, self.config) if identified is None
+                       else identified)
         temp = self._temperature(w)
         self.processed += 1
         if not self.trained:
