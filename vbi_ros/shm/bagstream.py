@@ -97,7 +97,9 @@ def index_bag(bag_dir) -> BagIndex:
     bag_dir = Path(bag_dir)
     info = read_metadata_yaml(bag_dir)
     contract = load_contract()
-    files, topics, custom = [], {}, {}
+    files: list[Path] = []
+    topics: dict[str, TopicInfo] = {}
+    custom: dict = {}
     for rel in info["relative_file_paths"]:
         p = bag_dir / rel
         if not p.exists():

@@ -185,8 +185,8 @@ class Hotelling:
                                     for k in range(1, len(keep) + 1)])
         else:
             t = np.asarray(times, dtype=float)[rows]
-            x = None if design is None else np.asarray(design, dtype=float)[rows]
-            self.limits = phase2_limits(t, float(self.window_s), len(keep), self.alpha, x)
+            xd = None if design is None else np.asarray(design, dtype=float)[rows]
+            self.limits = phase2_limits(t, float(self.window_s), len(keep), self.alpha, xd)
         return self
 
     def threshold(self, p: int) -> float:
