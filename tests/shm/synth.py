@@ -26,14 +26,14 @@ def truth(freqs, cracks=(), **extra):
 
 
 def accel_bag(path, t, data, sensors=("A1", "A2", "A3"), truths=(), epoch=1.0,
-              temperature=None, state=None):
+              temperature=None, state=None, compression="none"):
     """A bag of bridge accelerometers ``data`` (n, sensors) at times ``t`` (sim s), the
     ground-truth timeline ``truths`` = [(t_effective, dict)], each logged at its time, and
     optionally ``temperature`` = (t, deg C) on /env/temperature (sensor_msgs/Temperature,
     serialized by rosbags), and ``state`` = (t, index, T, E/E_ref) on /vbi/ground_truth/state."""
     c = load_contract()
     spec = c.topics["bridge_accel"]
-    w = BagWriter(path, sim_epoch=epoch)
+    w = BagWriter(path, sim_epoch=epoch, compression=compression)
     st = to_stamp_ns(t, epoch)
     if truths:
         gc = w.add_topic("/vbi/ground_truth", "std_msgs/msg/String")

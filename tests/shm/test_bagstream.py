@@ -42,7 +42,8 @@ def test_every_fixed_layout_topic_streams_as_the_full_reader_decodes_it(sample):
             np.testing.assert_array_equal(g[field], arr)
 
 
-def test_pieces_keep_each_topic_in_time_order_whatever_the_chunks(tmp_path):
+@pytest.mark.parametrize("compression", ["none", "zstd_fast"])
+def test_pieces_keep_each_topic_in_time_order_whatever_the_chunks(tmp_path, compression):
     # the synthetic writer puts the ground truth first and the state last: chunks whose time
     # spans overlap across topics
     fs = 50.0
@@ -51,7 +52,8 @@ def test_pieces_keep_each_topic_in_time_order_whatever_the_chunks(tmp_path):
     ts = np.arange(0.0, 40.0, 1.0)
     bag = accel_bag(tmp_path / "b", t, y[:, :1].repeat(3, axis=1),
                     truths=[(0.0, truth([2.7])), (20.0, truth([2.6]))],
-                    state=(ts, np.zeros(len(ts)), 15.0 + 0 * ts, 1.0 + 0 * ts))
+                    state=(ts, np.zeros(len(ts)), 15.0 + 0 * ts, 1.0 + 0 * ts),
+                    compression=compression)
     index = index_bag(bag)
     full = load(bag)
     names = [n for n in full.topics if n.startswith("/vbi/bridge/accel/")] + \
@@ -60,6 +62,8 @@ def test_pieces_keep_each_topic_in_time_order_whatever_the_chunks(tmp_path):
     for name in names:
         np.testing.assert_array_equal(got[name]["stamp_ns"] / 1e9 - index.sim_epoch,
                                       full.topics[name].t)
+        for field, arr in full.topics[name].fields.items():
+            np.testing.assert_array_equal(got[name][field], arr)
     texts = read_strings_topic(index, "/vbi/ground_truth")
     assert [x[1] for x in texts] == list(full.topics["/vbi/ground_truth"].messages)
 
@@ -74,3 +78,18 @@ def test_a_variable_layout_topic_or_a_missing_one_is_one_clear_error(tmp_path):
         list(iter_chunks(index, ["/vbi/ground_truth"]))
     with pytest.raises(BagError, match="no topic /nope"):
         list(iter_chunks(index, ["/nope"]))
+
+
+def test_a_truncated_bag_is_one_line_naming_the_file(tmp_path, capsys):
+    pytest.importorskip("pyoma2")
+    from vbi_ros.cli.main import main
+    fs = 50.0
+    y = modal_response(fs, 10.0, [2.7], [0.01], seed=3)
+    bag = accel_bag(tmp_path / "b", np.arange(len(y)) / fs, y.repeat(3, axis=1))
+    mcap = next(bag.glob("*.mcap"))
+    data = mcap.read_bytes()
+    mcap.write_bytes(data[: len(data) // 2])
+    assert main(["monitor", str(bag), "--out", str(tmp_path / "o"), "--window", "4",
+                 "--step", "2", "--training-windows", "3"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and err[0].startswith("vbi-ros: error: ") and mcap.name in err[0], err

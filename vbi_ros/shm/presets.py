@@ -23,12 +23,12 @@ __all__ = ["GENERIC", "PRESETS", "TRAINING_SHARE", "MonitorSetup", "monitor_setu
 #: settings per preset name (MonitorConfig fields; the rest are its defaults)
 PRESETS: dict[str, dict] = {
     # 1 h, crack at 1200 s: training 120 + 29 x 30 = 990 s, 7 intact monitored windows;
-    # alpha 1 % per window: 0.07 false alarms per intact hour (benchmarks/bench_shm_false_alarms.py)
+    # alpha 1 % per window: 0.074 false alarms per intact hour (benchmarks/bench_shm_false_alarms.py)
     "monitoring-hour": {"window_s": 120.0, "step_s": 30.0, "training_windows": 30},
     # 24 h from 00:00, crack at 12:00: training 600 + 479 x 60 s = 8.15 h (the night and
     # morning: a temperature range to regress on), then ~3.9 h of intact monitoring; 951
-    # monitored windows a day: alpha 1e-4 per window gives ~0.01 false alarms per day
-    # (1e-3: 0.08, 1e-2: 1.2; benchmarks/bench_shm_false_alarms.py)
+    # monitored windows a day: alpha 1e-4 per window gives ~0.015 false alarms per day
+    # (1e-3: 0.085, 1e-2: 1.1; benchmarks/bench_shm_false_alarms.py)
     "monitoring-day": {"window_s": 600.0, "step_s": 60.0, "training_windows": 480,
                        "false_alarm_rate": 1e-4},
 }
