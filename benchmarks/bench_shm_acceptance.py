@@ -1,7 +1,7 @@
 """Acceptance of the reference SHM pipeline on a monitoring preset: detection and false alarms.
 
 Run: ``.venv/bin/python benchmarks/bench_shm_acceptance.py [monitoring-hour|monitoring-day]
-[--out DIR] [--bags DAMAGED INTACT]`` (needs the [shm] extra). Simulates the preset twice,
+[--out DIR] [--bags DAMAGED INTACT] [--jobs N]`` (needs the [shm] extra). Simulates the preset twice,
 as published (a crack appearing and growing) and intact (``--set damage=null``: same traffic,
 temperature, ambient excitation and noise seeds) -- or takes two bags made so (``--bags``)
 -- runs ``vbi-ros monitor`` with the preset's settings (:mod:`vbi_ros.shm.presets`, the ones
@@ -57,7 +57,7 @@ def monitor_options(config: MonitorConfig) -> list[str]:
 
 
 def accept(scenario: str, out: Path, sets: list[str], label: str, mon_sets=(),
-           bag: Path | None = None) -> dict:
+           bag: Path | None = None, jobs: int = 1) -> dict:
     setup = monitor_setup(load_scenario(scenario, overrides=sets), scenario, list(mon_sets))
     mon = out / f"{label}_monitor"
     t_sim = None
@@ -65,7 +65,7 @@ def accept(scenario: str, out: Path, sets: list[str], label: str, mon_sets=(),
         bag = out / f"{label}_bag"
         t_sim = _run(["simulate", scenario, *sum((["--set", s] for s in sets), []),
                       "--bag", str(bag), "--quiet"])
-    opts = monitor_options(setup.config)
+    opts = monitor_options(setup.config) + ["--jobs", str(jobs)]
     if setup.temperature_topic:
         opts += ["--temperature-topic", setup.temperature_topic]
     t_mon = _run(["monitor", str(bag), "--out", str(mon), *opts])
@@ -99,7 +99,9 @@ def detectability(intact_csv: str, damaged_bag: str, config: MonitorConfig) -> l
             continue
         rel = np.asarray(st["frequencies_damaged_hz"], dtype=float)[mode_of] / base[mode_of] - 1
         delta = rel * fm
-        d = math.sqrt(float(delta @ np.linalg.solve(cov, delta)))
+        # a covariance from too few intact windows is near singular: no D then
+        d = (math.sqrt(float(delta @ np.linalg.solve(cov, delta))) if ok.sum() >= 3 * n_tr
+             else math.nan)
         t0 = float(st.get("t_effective_s", 0.0))
         t1 = float(states[i + 1].get("t_effective_s")) if i + 1 < len(states) else \
             float(st.get("duration") or t0 + config.window_s)
@@ -123,13 +125,15 @@ def main(argv=None) -> int:
                     help="scenario override for both runs (e.g. a shorter try)")
     ap.add_argument("--monitor-set", action="append", default=[], metavar="NAME=VALUE",
                     help="monitor parameter over the preset's (as vbi-ros demo --monitor)")
+    ap.add_argument("--jobs", type=int, default=1, help="vbi-ros monitor --jobs (same results)")
     args = ap.parse_args(argv)
     out = args.out or Path(tempfile.mkdtemp(prefix="vbi_shm_accept_"))
     out.mkdir(parents=True, exist_ok=True)
     bags = args.bags or (None, None)
-    runs = [accept(args.scenario, out, args.set, "damaged", args.monitor_set, bags[0]),
+    runs = [accept(args.scenario, out, args.set, "damaged", args.monitor_set, bags[0],
+                   args.jobs),
             accept(args.scenario, out, args.set + (args.intact_set or ["damage=null"]),
-                   "intact", args.monitor_set, bags[1])]
+                   "intact", args.monitor_set, bags[1], args.jobs)]
     for r in runs:
         sc = r["score"]
         sim = "" if r["sim_s"] is None else f"simulate {r['sim_s']:.0f} s, "
