@@ -78,7 +78,7 @@ def accept(scenario: str, out: Path, sets: list[str], label: str, mon_sets=(),
 
 def detectability(intact_csv: str, damaged_bag: str, config: MonitorConfig) -> list[dict]:
     """Per damage state: truth change per tracked mode / intact scatter, and D (above)."""
-    from vbi_ros.shm.bagstream import index_bag, read_strings_topic
+    from vbi_ros.bags.bagstream import index_bag, read_strings_topic
     rows = list(csv.DictReader(open(intact_csv)))
     n_tr = sum(1 for k in rows[0] if k.startswith("f") and k.endswith("_hz"))
     mon = [r for r in rows if r["state"] != "training"]

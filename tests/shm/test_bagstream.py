@@ -1,12 +1,13 @@
-"""The monitor's streaming bag reader (vbi_ros.shm.bagstream) against the full reader."""
+"""The streaming bag reader (vbi_ros.bags.bagstream: the monitor, `plot --monitoring`) against
+the full reader."""
 import numpy as np
 import pytest
 from synth import accel_bag, modal_response, truth
 
 from vbi_ros.bags import load
+from vbi_ros.bags.bagstream import index_bag, iter_chunks, read_strings_topic
 from vbi_ros.bags.cdr import LAYOUTS
 from vbi_ros.errors import BagError
-from vbi_ros.shm.bagstream import index_bag, iter_chunks, read_strings_topic
 
 SAMPLES = "bags/samples"
 

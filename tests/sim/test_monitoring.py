@@ -370,3 +370,17 @@ def test_monitoring_hour_preset_to_a_bag(tmp_path):
     assert d["f1_hz"][-1] == pytest.approx(f[-1] * np.sqrt(sim.modulus_ratio_at(45000)), rel=1e-15)
     plot_monitoring(bag, tmp_path / "monitoring.png")
     assert (tmp_path / "monitoring.png").stat().st_size > 10_000
+    # `plot --monitoring` streams the few topics it needs (a day's bag does not fit load()):
+    # the same data to the bit
+    from vbi_ros.plots.monitoring import stream_monitoring_bag
+    ds = monitoring_series(stream_monitoring_bag(tmp_path / "bag"))
+    assert ds.keys() == d.keys()
+    for key, value in d.items():
+        if isinstance(value, np.ndarray):
+            np.testing.assert_array_equal(ds[key], value, err_msg=key)
+        else:
+            assert ds[key] == value, key
+    from vbi_ros.cli.main import main
+    assert main(["plot", str(tmp_path / "bag"), "--monitoring", "--out",
+                 str(tmp_path / "fig")]) == 0
+    assert (tmp_path / "fig" / "monitoring.png").stat().st_size > 10_000

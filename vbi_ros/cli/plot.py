@@ -74,12 +74,11 @@ def make_plots(run_path, out_dir, compare=None) -> list[Path]:
 
 def make_monitoring_plot(bag_path, out_dir, accel_id=None) -> Path:
     """``monitoring.png`` of the monitoring bag at ``bag_path`` in ``out_dir`` (created)."""
-    from vbi_ros.bags.reader import load
-    from vbi_ros.plots.monitoring import plot_monitoring
+    from vbi_ros.plots.monitoring import plot_monitoring, stream_monitoring_bag
 
     if not Path(bag_path).is_dir():
         raise ConfigError(f"{bag_path}: --monitoring needs a bag directory")
-    bag = load(bag_path)
+    bag = stream_monitoring_bag(bag_path, accel_id)   # a whole day's bag does not fit memory
     out_dir = Path(out_dir)
     if out_dir.exists() and not out_dir.is_dir():
         raise ConfigError(f"--out {out_dir}: exists and is not a directory")

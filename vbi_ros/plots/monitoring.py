@@ -97,4 +97,56 @@ def plot_monitoring(bag, path=None, accel_id: str | None = None):
     return fig
 
 
-__all__ = ["has_monitoring", "monitoring_series", "plot_monitoring"]
+__all__ = ["has_monitoring", "monitoring_series", "plot_monitoring", "stream_monitoring_bag"]
+
+
+def stream_monitoring_bag(bag_dir, accel_id: str | None = None):
+    """The part of a monitoring bag :func:`monitoring_series` reads, streamed chunk by chunk
+    (:mod:`vbi_ros.bags.bagstream`): the ground-truth state, truth and traffic topics and ONE
+    bridge accelerometer (``accel_id``, default the middle one by id), as a
+    :class:`~vbi_ros.bags.reader.BagData` with the same series :func:`~vbi_ros.bags.reader.load`
+    gives for them. Memory follows those topics (a whole ``monitoring-day`` bag, 35.5 M
+    messages, does not fit :func:`load`).
+
+    Raises:
+        BagError: an unreadable bag.
+        ConfigError: no bridge accelerometer, or ``accel_id`` not in the bag.
+    """
+    from vbi_ros.bags.bagstream import index_bag, iter_chunks, read_strings_topic
+    from vbi_ros.bags.contract import load_contract
+    from vbi_ros.bags.reader import BagData, Series
+
+    idx = index_bag(bag_dir)
+    accels = idx.sensors("bridge_accel")
+    if not accels:
+        raise ConfigError(f"{idx.path}: no bridge accelerometer topic")
+    aid = accel_id if accel_id is not None else sorted(accels)[len(accels) // 2]
+    if aid not in accels:
+        raise ConfigError(f"accelerometer {aid!r} not in the bag ({', '.join(sorted(accels))})")
+    primary = load_contract().topics["bridge_accel"].primary.path
+    numeric = [t for t in (STATE, accels[aid].name) if t in idx.topics and idx.topics[t].count]
+    parts: dict[str, list] = {t: [] for t in numeric}
+    decoders: dict = {}
+    for piece in iter_chunks(idx, numeric) if numeric else ():
+        for name, (dec, f) in piece.items():
+            decoders[name] = dec
+            parts[name].append((f["log_time"], f["stamp_ns"],
+                                f["vector"] if name == STATE else dec.component(f, primary)))
+    topics: dict = {}
+    for name, rows in parts.items():
+        info = idx.topics[name]
+        log, stamp_ns, val = (np.concatenate([r[i] for r in rows]) for i in range(3))
+        stamp = stamp_ns / 1e9
+        fields = {"vector": val} if name == STATE else {}
+        topics[name] = Series(name, info.type, info.key, info.ids, log, stamp,
+                              stamp - idx.sim_epoch, fields, None if name == STATE else val,
+                              None, decoders[name] if name == STATE else None)
+    for name in (TRUTH, TRAFFIC):
+        if name in idx.topics:
+            info = idx.topics[name]
+            texts = read_strings_topic(idx, name)
+            log = np.array([lt for lt, _ in texts], dtype=np.int64)
+            topics[name] = Series(name, info.type, info.key, info.ids, log, np.zeros(0),
+                                  np.zeros(0), {}, None, [s for _, s in texts], None)
+    return BagData(idx.path, topics, idx.ground_truth, {}, idx.custom_data, idx.metadata,
+                   idx.sim_epoch)

@@ -14,7 +14,6 @@ sit above it. One job per module:
 - :mod:`~vbi_ros.shm.alarm` -- alarm state
 - :mod:`~vbi_ros.shm.pipeline` -- :class:`MonitorPipeline`, all of the above in order
 - :mod:`~vbi_ros.shm.messages` -- the harness topics' messages (encode, and read back)
-- :mod:`~vbi_ros.shm.bagstream` -- a bag's fixed-layout topics streamed chunk by chunk
 - :mod:`~vbi_ros.shm.bagrun` -- the pipeline on a bag, outputs as a bag + CSV
 - :mod:`~vbi_ros.shm.truth` -- the ground truth as a timeline of damage states
 - :mod:`~vbi_ros.shm.score` -- the metrics; :mod:`~vbi_ros.shm.figure` -- the score figure

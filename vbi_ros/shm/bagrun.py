@@ -17,13 +17,13 @@ from pathlib import Path
 
 import numpy as np
 
+from vbi_ros.bags.bagstream import index_bag, iter_chunks, read_strings_topic
 from vbi_ros.bags.bindings import binding
 from vbi_ros.bags.cdr import encode_string, encoder_for
 from vbi_ros.bags.contract import load_contract
 from vbi_ros.bags.reader import Series
 from vbi_ros.bags.writer import BagWriter
 from vbi_ros.errors import ConfigError
-from vbi_ros.shm.bagstream import index_bag, iter_chunks, read_strings_topic
 from vbi_ros.shm.config import MonitorConfig
 from vbi_ros.shm.identify import require_pyoma2
 from vbi_ros.shm.messages import Encoder, topics
@@ -56,7 +56,7 @@ class MonitorRun:
 def select_sensors(bag, sensors=None) -> dict:
     """sensor id -> topic info of the bag's bridge accelerometers (all, or ``sensors`` ids or
     topic names); ConfigError naming what is there if none or an unknown one. ``bag``: a
-    :class:`~vbi_ros.bags.reader.BagData` or a :class:`~vbi_ros.shm.bagstream.BagIndex`."""
+    :class:`~vbi_ros.bags.reader.BagData` or a :class:`~vbi_ros.bags.bagstream.BagIndex`."""
     found = bag.sensors(ACCEL_KEY)
     if not found:
         raise ConfigError(f"{bag.path}: no bridge accelerometer topics (/vbi/bridge/accel/<id>) "
@@ -100,7 +100,7 @@ def _check_length(topics: dict, config: MonitorConfig) -> None:
 def monitor_bag(bag_dir, config: MonitorConfig, sensors=None, temperature_topic: str | None = None,
                 chunk_s: float | None = None, jobs: int = 1) -> MonitorRun:
     """Run :class:`MonitorPipeline` over a bag's accelerometers, streamed chunk by chunk
-    (:mod:`~vbi_ros.shm.bagstream`: memory bounded by the window, not the bag). The
+    (:mod:`~vbi_ros.bags.bagstream`: memory bounded by the window, not the bag). The
     pipeline's result does not depend on how the samples are chunked; ``chunk_s`` is kept
     for callers that fed fixed time chunks and is ignored (the MCAP chunks are used).
     ``jobs`` > 1 identifies that many windows at once in worker processes (same results).

@@ -2,7 +2,7 @@
 
 :func:`vbi_ros.bags.reader.load` reads every record of every topic into memory (on the
 monitoring-hour bag, 1.9 M messages: ~2 min and several GB; a monitoring day would not fit).
-The monitor needs three to five topics of it. This module uses the MCAP file's own index
+A monitor or a figure needs three to five topics of it. This module uses the MCAP file's own index
 (``mcap``'s summary: one chunk index per chunk, one message index per channel and chunk,
 as the MCAP specification defines them) to read only the chunks holding a wanted topic, in
 time order, and to cut the wanted messages out of each chunk with numpy (one gather per
@@ -12,8 +12,8 @@ channel and chunk, no Python object per message). Decoding is the bags layer's
 fixed layout, a file without a summary, or a compression ``mcap`` cannot read is a
 :class:`~vbi_ros.errors.BagError` naming the file (the full reader handles such bags).
 
-(Its natural home is ``vbi_ros.bags``; it lives here until that layer grows a streaming
-reader.)
+The monitor (:mod:`vbi_ros.shm.bagrun`) and ``vbi-ros plot --monitoring``
+(:func:`vbi_ros.plots.monitoring.stream_monitoring_bag`) read bags with it.
 """
 from __future__ import annotations
 
