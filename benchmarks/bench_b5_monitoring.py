@@ -23,13 +23,13 @@ Run: ``.venv/bin/python benchmarks/bench_b5_monitoring.py [--hours 24] [--start-
 [--dt 0.002] [--modes 6] [--no-bag]`` (a shorter ``--hours`` is extrapolated linearly to a
 day, and says so; traffic follows the daily profile, so an hour from 08:00 is the peak).
 
-Measured 2026-12-17 on this 2-core AMD EPYC shared with four other sessions (load average
-7.3 -> 3.7), the full day, no extrapolation (docs/performance.md, B5): without a bag 370 s
-wall / 196 s CPU (233x real time; 442x per CPU s), 35.4 M samples, peak RSS 342 MiB --
-target missed by 2.07x (1.10x at one free core); to a bag 371 s wall / 265 s CPU, 35.5 M
-messages (95.8 k/s), 10.8 GB (29.1 MB/s), peak RSS 354 MiB -- targets met. Stage shares of
-the simulation's CPU time: compiled kernel 32 %, the solver's table fills 30 %, sensors 21 %,
-monitoring bookkeeping 6 %, truth stream 1 %.
+Measured 2026-12-17, the full day, no extrapolation (docs/performance.md, B5). On the quiet
+2-core AMD EPYC (load average 0.7-1.0, all branches merged): without a bag 159-169 s wall (=
+CPU; 512-543x real time), 35.4 M samples, peak RSS 298 MiB -- target met; to a bag 209 s,
+35.5 M messages (170 k/s), 10.8 GB (51.5 MB/s), peak RSS 308 MiB -- targets met. The same
+host shared with four other sessions (load 3.7-7.3): 370 s wall / 196 s CPU without a bag,
+371 s / 265 s CPU to a bag. Stage shares of the simulation's CPU time: compiled kernel 31 %,
+the solver's table fills 31 %, sensors 21 %, monitoring bookkeeping 7 %, truth stream 1 %.
 """
 from __future__ import annotations
 
