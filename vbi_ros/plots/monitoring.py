@@ -25,6 +25,20 @@ def has_monitoring(bag) -> bool:
     return STATE in bag.topics and len(bag.topics[STATE]) > 0
 
 
+def _pick_accel(path, accels: dict, accel_id: str | None) -> str:
+    """The accelerometer id of the RMS panel: ``accel_id``, default the middle one by id.
+
+    Raises:
+        ConfigError: no bridge accelerometer, or ``accel_id`` not among them.
+    """
+    if not accels:
+        raise ConfigError(f"{path}: no bridge accelerometer topic")
+    aid = accel_id if accel_id is not None else sorted(accels)[len(accels) // 2]
+    if aid not in accels:
+        raise ConfigError(f"accelerometer {aid!r} not in the bag ({', '.join(sorted(accels))})")
+    return aid
+
+
 def monitoring_series(bag, accel_id: str | None = None, rms_window: float = 600.0) -> dict:
     """The figure's data (clock hours; SI): ``state_h``, ``temperature``, ``f1_hz``,
     ``traffic_h`` (hour bin starts), ``traffic_count``, ``rms_h``, ``rms`` (m/s^2),
@@ -55,11 +69,7 @@ def monitoring_series(bag, accel_id: str | None = None, rms_window: float = 600.
     out["traffic_h"] = start_h + edges[:-1] / 3600.0
     out["traffic_width_h"] = np.diff(edges) / 3600.0
     accels = bag.sensors("bridge_accel")
-    if not accels:
-        raise ConfigError(f"{bag.path}: no bridge accelerometer topic")
-    aid = accel_id if accel_id is not None else sorted(accels)[len(accels) // 2]
-    if aid not in accels:
-        raise ConfigError(f"accelerometer {aid!r} not in the bag ({', '.join(sorted(accels))})")
+    aid = _pick_accel(bag.path, accels, accel_id)
     a = accels[aid]
     k = np.floor(a.t / rms_window).astype(int)
     n = np.bincount(k)
@@ -104,8 +114,9 @@ def stream_monitoring_bag(bag_dir, accel_id: str | None = None):
     """The part of a monitoring bag :func:`monitoring_series` reads, streamed chunk by chunk
     (:mod:`vbi_ros.bags.bagstream`): the ground-truth state, truth and traffic topics and ONE
     bridge accelerometer (``accel_id``, default the middle one by id), as a
-    :class:`~vbi_ros.bags.reader.BagData` with the same series :func:`~vbi_ros.bags.reader.load`
-    gives for them. Memory follows those topics (a whole ``monitoring-day`` bag, 35.5 M
+    :class:`~vbi_ros.bags.reader.BagData` whose series hold what :func:`monitoring_series`
+    reads (times, the state's ``vector``, the accelerometer's main value, the texts), equal
+    to what :func:`~vbi_ros.bags.reader.load` gives for them. Memory follows those topics (a whole ``monitoring-day`` bag, 35.5 M
     messages, does not fit :func:`load`).
 
     Raises:
@@ -118,11 +129,7 @@ def stream_monitoring_bag(bag_dir, accel_id: str | None = None):
 
     idx = index_bag(bag_dir)
     accels = idx.sensors("bridge_accel")
-    if not accels:
-        raise ConfigError(f"{idx.path}: no bridge accelerometer topic")
-    aid = accel_id if accel_id is not None else sorted(accels)[len(accels) // 2]
-    if aid not in accels:
-        raise ConfigError(f"accelerometer {aid!r} not in the bag ({', '.join(sorted(accels))})")
+    aid = _pick_accel(idx.path, accels, accel_id)
     primary = load_contract().topics["bridge_accel"].primary.path
     numeric = [t for t in (STATE, accels[aid].name) if t in idx.topics and idx.topics[t].count]
     parts: dict[str, list] = {t: [] for t in numeric}
