@@ -325,7 +325,7 @@ def test_traffic_vehicles_come_and_go(full):
     assert max(on) >= 2 and len(sim.solver.live_ids) < st["vehicles_total"]
 
 
-def test_monitoring_hour_preset_to_a_bag(tmp_path):
+def test_monitoring_hour_preset_to_a_bag(tmp_path, capsys):
     from mcap.reader import make_reader
 
     from vbi_ros.bags.headless import write_bag
@@ -384,3 +384,9 @@ def test_monitoring_hour_preset_to_a_bag(tmp_path):
     assert main(["plot", str(tmp_path / "bag"), "--monitoring", "--out",
                  str(tmp_path / "fig")]) == 0
     assert (tmp_path / "fig" / "monitoring.png").stat().st_size > 10_000
+    capsys.readouterr()
+    assert main(["plot", str(tmp_path / "bag"), "--monitoring", "--accel", "nope", "--out",
+                 str(tmp_path / "fig2")]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "'nope' not in the bag (span1_accel, span2_accel, span3_accel)" \
+        in err[0], err
