@@ -69,3 +69,26 @@ def test_the_package_kernels_use_it():
     for f in (_kernel.run_steps, _kernel.piecewise_shapes, _signal._sosfilt_rows,
               _gather.gather):
         assert isinstance(f._cache, _jit.FastLoadCache), f
+
+
+COVERAGE = ("import sys, vbi_ros._jit\n"
+            "print('coverage' in sys.modules)\n"
+            "import coverage\n"
+            "print(coverage.Coverage.__name__)\n")
+
+
+@pytest.mark.parametrize("jit_coverage, imported", [(None, "False"), ("1", "True")])
+def test_numba_is_imported_without_coverage_unless_its_report_is_on(jit_coverage, imported):
+    import importlib.util
+    import os
+    if importlib.util.find_spec("coverage") is None:
+        pytest.skip("coverage not installed (nothing to hide)")
+    env = {k: v for k, v in os.environ.items()
+           if k not in ("NUMBA_JIT_COVERAGE", "COV_CORE_SOURCE", "COVERAGE_PROCESS_START")}
+    if jit_coverage:
+        env["NUMBA_JIT_COVERAGE"] = jit_coverage
+    run = subprocess.run([sys.executable, "-c", COVERAGE], env=env, capture_output=True,
+                         text=True, timeout=120)
+    assert run.returncode == 0, run.stderr
+    # hidden during numba's import only: importing coverage afterwards works
+    assert run.stdout.split() == [imported, "Coverage"]

@@ -18,9 +18,9 @@ from pathlib import Path
 import pytest
 
 PKG = Path(__file__).resolve().parents[1] / "vbi_ros"
-# rank of each part; shared helpers (errors, _yaml, _malloc, _files, _cache, _jit, the preset files'
+# rank of each part; shared helpers (errors, _yaml, _malloc, _gc, _files, _cache, _jit, the preset files'
 # package scenarios) sit at the bottom; _warmup is a program (runs a headless bag)
-RANK = {"errors": 0, "_yaml": 0, "_malloc": 0, "_files": 0, "_cache": 0, "_jit": 0,
+RANK = {"errors": 0, "_yaml": 0, "_malloc": 0, "_gc": 0, "_files": 0, "_cache": 0, "_jit": 0,
         "scenarios": 0,
         "_warmup": 5, "physics": 1, "sim": 2, "bags": 3, "plots": 3, "reproduce": 3,
         "sweep": 3, "shm": 3, "ros": 4, "cli": 5, "__main__": 5, "__init__": 0,
@@ -140,7 +140,7 @@ BAGS_THIRD_PARTY = SIM_THIRD_PARTY | {"rosbags", "mcap"}
 ROS_THIRD_PARTY = BAGS_THIRD_PARTY | ROS_PACKAGES
 PLOTS_THIRD_PARTY = BAGS_THIRD_PARTY | {"matplotlib"}
 THIRD_PARTY = {
-    "errors": set(), "_malloc": set(), "_files": set(), "__init__": set(), "__version__": set(),
+    "errors": set(), "_malloc": set(), "_gc": set(), "_files": set(), "__init__": set(), "__version__": set(),
     "_cache": {"numpy"}, "_jit": set(), "scenarios": set(),
     "_warmup": PHYSICS_THIRD_PARTY,   # a program: runs a small headless bag
     "_yaml": {"yaml"},

@@ -18,14 +18,40 @@ only when it is installed.
 """
 from __future__ import annotations
 
+import os
 import sys
 from typing import Any, Callable, TypeVar
 
 _F = TypeVar("_F", bound=Callable[..., Any])
 _nb: Any
 
+
+
+def _import_numba():
+    """``import numba``, without numba's import of ``coverage`` when nothing could use it.
+
+    numba imports ``coverage`` whenever it is installed, for its report of jitted lines to a
+    running coverage measurement (``NUMBA_JIT_COVERAGE=1``, off by default). colcon-core
+    requires pytest-cov, so a ROS machine has coverage installed, and that import is 70-80 ms
+    of every start (benchmarks/bench_startup.py). When coverage is not already imported (no
+    measurement runs in this process) and the report is off, ``coverage`` is hidden during
+    the import (a ``None`` entry in ``sys.modules``, which makes ``import coverage`` fail),
+    and unhidden right after: later imports of coverage work as usual.
+    """
+    hide = ("coverage" not in sys.modules
+            and os.environ.get("NUMBA_JIT_COVERAGE", "0").strip() in ("", "0"))
+    if hide:
+        sys.modules["coverage"] = None  # type: ignore[assignment]
+    try:
+        import numba
+    finally:
+        if hide and sys.modules.get("coverage", 0) is None:
+            del sys.modules["coverage"]
+    return numba
+
+
 try:  # a dependency of vbi_ros; the code runs (slowly) without it
-    import numba as _nb
+    _nb = _import_numba()
     AVAILABLE = True
 except ImportError:  # pragma: no cover - exercised on machines without numba
     _nb = None

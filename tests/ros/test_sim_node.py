@@ -359,3 +359,40 @@ def test_unbounded_monitoring_run_republishes_the_ground_truth(ros_context, doma
     sim.p.send_signal(signal.SIGINT)
     assert sim.p.wait(timeout=20) == 0, sim.output()
     assert "Traceback" not in sim.output()
+
+
+def test_start_instant_clock_goes_out_before_the_first_chunk_and_only_once(ros_context):
+    """publish_clock_now sends /clock at sim time 0 before the first chunk is computed (that
+    chunk also loads the compiled kernels); the chunk does not send that instant again, so a
+    subscriber sees exactly the headless /clock messages."""
+    from rclpy.parameter import Parameter
+
+    from vbi_ros.ros.sim_node import SimNode
+
+    enc, expected = _headless_payloads(SMALL)
+    clock = expected[enc.clock_topic]
+    node = SimNode(context=ros_context, parameter_overrides=[Parameter("scenario", value=SMALL)])
+    probe = rclpy.create_node("clock_probe", context=ros_context)
+    try:
+        got: list[bytes] = []
+        probe.create_subscription(get_message("rosgraph_msgs/msg/Clock"), "/clock", got.append,
+                                  QoSProfile(depth=100,
+                                             reliability=ReliabilityPolicy.BEST_EFFORT),
+                                  raw=True)   # /clock is best effort (the contract)
+        ex = SingleThreadedExecutor(context=ros_context)
+        ex.add_node(probe)
+        ex.add_node(node)
+        assert spin_until(ex, lambda: node.pubs["clock"].get_subscription_count() > 0, 20)
+        node.publish_clock_now()
+        assert spin_until(ex, lambda: got, 10)
+        assert got == [clock[0][1]]          # sim time 0, before any step
+        steps = int(round(0.05 / node.sim.dt))   # 0.05 s: several /clock periods
+        node.advance(steps)
+        t_end = node.sim.stamp_ns([node.sim.time])[0]
+        want = [p for t, p in clock if t <= t_end]
+        assert len(want) >= 3
+        assert spin_until(ex, lambda: len(got) >= len(want), 10)
+        assert got == want                   # the chunk's own t = 0 message was not re-sent
+    finally:
+        probe.destroy_node()
+        node.destroy_node()

@@ -1,4 +1,4 @@
-"""Compiled gather of byte records (optional numba, extra ``fast``).
+"""Compiled gather of byte records (numba; the reference path without it).
 
 ``gather(src, offsets, sizes, out)`` copies ``src[offsets[r]:offsets[r] + sizes[r]]`` for
 r = 0, 1, ... one after the other into ``out``: the merged-in-time-order stream of a bag's
@@ -15,7 +15,7 @@ import numpy as np
 from vbi_ros import _jit
 
 _nb: Any   # numba, or None without it
-try:  # optional dependency (extra "fast")
+try:  # a dependency (imported by _jit already, without coverage: vbi_ros/_jit.py)
     import numba as _nb
     AVAILABLE = True
 except ImportError:  # pragma: no cover - exercised on machines without numba

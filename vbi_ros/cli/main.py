@@ -12,7 +12,7 @@ import argparse
 import importlib
 import sys
 
-from vbi_ros import _malloc
+from vbi_ros import _gc, _malloc
 from vbi_ros.errors import ConfigError, VbiError
 
 __all__ = ["COMMANDS", "build_parser", "LIMITED", "main"]
@@ -89,6 +89,7 @@ def _apply_limits(args) -> None:
 
 def main(argv: list[str] | None = None) -> int:
     _malloc.tune()   # keep freed chunks' memory for the next ones (see vbi_ros/_malloc.py)
+    _gc.quick_exit()   # no final collections over what lives to the end (vbi_ros/_gc.py)
     parser = build_parser()
     args = parser.parse_args(argv)
     if not getattr(args, "func", None):

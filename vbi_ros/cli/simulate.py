@@ -25,6 +25,7 @@ import tempfile
 from pathlib import Path
 from typing import TYPE_CHECKING
 
+from vbi_ros import _gc
 from vbi_ros.errors import ConfigError
 
 if TYPE_CHECKING:  # numpy is imported where it is used: `vbi-ros --help` stays quick
@@ -55,7 +56,9 @@ def add_parser(sub) -> None:
     p.set_defaults(func=run)
 
 
-def run(args) -> int:
+def _load(args):
+    """(the simulation, BagWriter's split options): the output arguments checked, the
+    scenario loaded and built."""
     from vbi_ros.sim.simulation import Simulation
 
     if args.out is None and args.bag is None:
@@ -70,7 +73,12 @@ def run(args) -> int:
     split = _bag_options(args)
     overrides = list(args.set) + ([] if args.duration is None
                                   else [f"solver.duration={args.duration}"])
-    sim = Simulation.load(args.scenario, overrides=overrides, seed=args.seed)
+    return Simulation.load(args.scenario, overrides=overrides, seed=args.seed), split
+
+
+def run(args) -> int:
+    with _gc.setup():   # imports and building: no garbage to look for (vbi_ros/_gc.py)
+        sim, split = _load(args)
     from vbi_ros.sim import budget
 
     if sim.scenario.unbounded:

@@ -10,7 +10,7 @@ import traceback
 import rclpy
 from rclpy.exceptions import ParameterException
 
-from vbi_ros import _malloc
+from vbi_ros import _gc, _malloc
 from vbi_ros.errors import VbiError
 
 __all__ = ["DEBUG_ENV", "report_failure", "run_node"]
@@ -53,13 +53,15 @@ def run_node(prog: str, argv: list[str], make_node, body) -> int:
     ...``, exit 1 (:func:`report_failure`); the node and rclpy are always shut down.
     """
     _malloc.tune()   # keep freed chunks' memory for the next ones (see vbi_ros/_malloc.py)
+    _gc.quick_exit()   # no final collections over what lives to the end (vbi_ros/_gc.py)
     rclpy.init(args=list(argv), signal_handler_options=rclpy.signals.SignalHandlerOptions.NO)
     flag: list[int] = []
     signal.signal(signal.SIGINT, lambda *_: flag.append(1))
     signal.signal(signal.SIGTERM, lambda *_: flag.append(1))
     node = None
     try:
-        node = make_node()
+        with _gc.setup():   # building: no garbage to look for (vbi_ros/_gc.py)
+            node = make_node()
         return int(body(node, lambda: bool(flag)) or 0)
     except Exception as exc:  # noqa: BLE001 - one line, a status that tells which kind
         return report_failure(prog, exc, node)

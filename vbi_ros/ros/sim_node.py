@@ -38,15 +38,12 @@ from rclpy.parameter import Parameter
 from std_msgs.msg import String
 from std_srvs.srv import Trigger
 
-from vbi_ros.bags.markers import MarkerStream
-from vbi_ros.bags.streams import StreamEncoder
 from vbi_ros.errors import ConfigError
 from vbi_ros.ros.flow import FlowGate, per_chunk, use_fast_heartbeats
 from vbi_ros.ros.interfaces import as_number, declare_number, get_message, string_list_parameter
 from vbi_ros.ros.process import run_node
 from vbi_ros.ros.qos import qos_from_dict
 from vbi_ros.sim.pacing import Pacer
-from vbi_ros.sim.simulation import Simulation
 
 NODE_NAME = "vbi_sim"
 #: name of the /diagnostics status whose values are messages published per topic (the
@@ -121,6 +118,14 @@ class SimNode(Node):
             raise ConfigError(f"parameter 'wait_timeout' must be > 0 and <= 1e6 s, got "
                              f"{self.wait_timeout:g}")
 
+        # the numerical stack and the scenario models (~0.8 s of imports) come after the Node:
+        # its DDS participant is then up in time for the first announcements of a subscriber
+        # started just before this process (missed, Fast DDS waits ~3 s for the next ones;
+        # benchmarks/bench_startup.py)
+        from vbi_ros.bags.markers import MarkerStream
+        from vbi_ros.bags.streams import StreamEncoder
+        from vbi_ros.sim.simulation import Simulation
+
         p = self.get_parameter
         seed = int(p("seed").value)
         overrides = string_list_parameter(self, "set")
@@ -192,6 +197,19 @@ class SimNode(Node):
         self.create_timer(1.0, self._publish_diagnostics)
         self._wall0, self._advanced = time.monotonic(), 0.0  # sim seconds since last report
         self._start_logged = False
+        self._clock_early: bytes | None = None   # /clock bytes sent by publish_clock_now
+
+    def publish_clock_now(self) -> None:
+        """Publish /clock at the current sim time before the next chunk is computed (at the
+        start: the first chunk also loads the compiled kernels, 0.2-0.3 s). That chunk's own
+        /clock at the same instant is then not published again."""
+        pub = self.pubs.get("clock")
+        if pub is None:
+            return
+        clk = self.encoder.by_key["clock"]
+        data = clk.encoder.encode(self.sim.stamp_ns([self.sim.time]))[0].tobytes()
+        pub.publish(data)
+        self._clock_early = data
 
     def log_start(self) -> None:
         """Log the scenario's warnings and what runs, once, before the first messages:
@@ -262,6 +280,9 @@ class SimNode(Node):
         self._advanced += n_steps * self.sim.dt
         sent: dict[str, int] = {}
         for key, data in self.encoder.encode_merged(batch):
+            if key == "clock" and data == self._clock_early:
+                self._clock_early = None   # published by publish_clock_now already
+                continue
             pub = self.pubs.get(key)
             if pub is not None:
                 pub.publish(data)
@@ -430,6 +451,11 @@ def _run(node: SimNode, stopped) -> int:
     from rclpy.executors import SingleThreadedExecutor
     executor = SingleThreadedExecutor()
     executor.add_node(node)
+    if node.wait_for_subscribers == 0:
+        # sim time 0 is out as soon as the node is built (a subscriber's first /clock 0.2-0.3 s
+        # sooner); a node that waits for its recorder sends it with the first chunk, once
+        # the recorder is there to keep it
+        node.publish_clock_now()
     node.log_start()
     if node.wait_for_subscribers > 0:
         deadline = time.monotonic() + node.wait_timeout
