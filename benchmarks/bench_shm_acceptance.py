@@ -9,7 +9,7 @@ temperature, ambient excitation and noise seeds) -- or takes two bags made so (`
 (``vbi-ros score``) and prints the detection delay per onset, the false alarms before the
 onset and on the intact run, the wall times, and what the physics allows: per damage state,
 the truth's frequency change of each tracked mode against the intact run's window-to-window
-scatter of its temperature-compensated frequency (z = change / scatter), combined over the
+scatter of its compensated frequency (temperature and vibration level) (z = change / scatter), combined over the
 modes as a Mahalanobis distance D per window, and D * sqrt(state duration / window) (the
 state's independent windows). Costs here (2 cores shared): monitoring-hour ~1 min to simulate
 and ~3-5 min to monitor each bag; monitoring-day ~46 min to simulate each bag (issue 15) and
@@ -31,6 +31,7 @@ from pathlib import Path
 
 import numpy as np
 
+from vbi_ros.shm.compensation import COVARIATES, EnvironmentModel
 from vbi_ros.shm.config import MonitorConfig
 from vbi_ros.shm.presets import monitor_setup
 from vbi_ros.sim.scenario import load_scenario
@@ -83,10 +84,11 @@ def detectability(intact_csv: str, damaged_bag: str, config: MonitorConfig) -> l
     n_tr = sum(1 for k in rows[0] if k.startswith("f") and k.endswith("_hz"))
     mon = [r for r in rows if r["state"] != "training"]
     f = np.array([[float(r[f"f{k}_hz"]) for k in range(n_tr)] for r in mon])
-    temp = np.array([float(r["temperature_c"]) for r in mon])
-    ok = np.all(np.isfinite(f), axis=1) & np.isfinite(temp)
-    x = np.column_stack([np.ones(ok.sum()), temp[ok]])
-    resid = f[ok] - x @ np.linalg.lstsq(x, f[ok], rcond=None)[0]
+    covs = np.array([[float(r[c]) for c in COVARIATES] for r in mon])
+    ok = np.all(np.isfinite(f), axis=1) & np.all(np.isfinite(covs), axis=1)
+    # the pipeline's own compensation, fitted on the intact monitored windows
+    model = EnvironmentModel().fit(f[ok], covs[ok])
+    resid = np.array([model.residual(fi, ci) for fi, ci in zip(f[ok], covs[ok])])
     cov = np.cov(resid, rowvar=False)
     fm = f[ok].mean(axis=0)
     states = [json.loads(t) for _, t in read_strings_topic(index_bag(damaged_bag),

@@ -273,7 +273,7 @@ topics:
          meaning: "object: t_start, t_end (window, sim s), stamp (epoch + t_end, s), sensors
            [ids, the order of shape entries], modes [{frequency_hz, damping_ratio (-),
            shape [per sensor, largest magnitude 1], track (int or null), mac (or null)}],
-           temperature_c (or null), state (training | normal | alarm); see docs/shm.md"}
+           temperature_c (or null), vibration_log10 (log10 of the window's RMS acceleration, m/s^2, or null), state (training | normal | alarm); see docs/shm.md"}
   shm_indicator:
     name: /vbi/shm/damage_indicator
     type: geometry_msgs/msg/Vector3Stamped

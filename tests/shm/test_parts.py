@@ -5,7 +5,7 @@ from scipy import stats
 
 from vbi_ros.errors import ConfigError
 from vbi_ros.shm.alarm import ALARM, NORMAL, AlarmState
-from vbi_ros.shm.compensation import TemperatureModel
+from vbi_ros.shm.compensation import EnvironmentModel, vibration_level
 from vbi_ros.shm.config import MonitorConfig
 from vbi_ros.shm.identify import Mode, mac, real_shape
 from vbi_ros.shm.indicator import Hotelling, overlap_correlation, phase2_limits
@@ -160,22 +160,45 @@ def test_hotelling_scores_a_subset_and_drops_rarely_found_tracks():
     assert ucl == pytest.approx(7 * 5 / (6 * 5) * stats.f.ppf(0.99, 1, 5))
 
 
-def test_temperature_model_recovers_a_linear_law_and_falls_back_to_the_mean():
+def test_environment_model_recovers_a_linear_law_and_falls_back_to_the_mean():
     rng = np.random.default_rng(2)
     temps = rng.uniform(-5, 30, 50)
-    f = np.column_stack([2.7 * (1 - 0.002 * (temps - 10)), np.full(50, 4.8)])
-    m = TemperatureModel().fit(f, temps)
-    assert m.uses_temperature
-    np.testing.assert_allclose(m.b, [-0.0054, 0.0], atol=1e-12)
-    np.testing.assert_allclose(m.residual(f[0], temps[0]), 0.0, atol=1e-12)
-    # prediction variance of a fitted line: 1 + 1/N + (T - Tm)^2 / Sxx (relative to 1 + 1/N)
+    vib = rng.uniform(-3.5, -2.0, 50)              # log10 RMS acceleration
+    cov = np.column_stack([temps, vib])
+    f = np.column_stack([2.7 * (1 - 0.002 * (temps - 10)) + 0.004 * vib, np.full(50, 4.8)])
+    m = EnvironmentModel().fit(f, cov)
+    assert m.uses_temperature and m.used == (0, 1)
+    np.testing.assert_allclose(m.coef[0], [2.7 * 1.02, -0.0054, 0.004], atol=1e-12)
+    np.testing.assert_allclose(m.residual(f[0], cov[0]), 0.0, atol=1e-12)
+    # with temperature alone the leverage is the textbook line's: 1 + 1/N + (T - Tm)^2 / Sxx
+    mt = EnvironmentModel().fit(f, np.column_stack([temps, np.full(50, np.nan)]))
+    assert mt.used == (0,)
     tm, sxx = temps.mean(), np.sum((temps - temps.mean()) ** 2)
-    assert m.inflation(tm) == pytest.approx(1.0)
-    assert m.inflation(tm + 20) == pytest.approx((1 + 1 / 50 + 400 / sxx) / (1 + 1 / 50))
-    m0 = TemperatureModel().fit(f, np.full(50, np.nan))
-    assert m0.inflation(35.0) == 1.0
-    assert not m0.uses_temperature
-    np.testing.assert_allclose(m0.predict(np.nan), f.mean(axis=0))
+    assert mt.inflation([tm, np.nan]) == pytest.approx(1.0)
+    assert mt.inflation([tm + 20, -2.0]) == pytest.approx((1 + 1 / 50 + 400 / sxx) / (1 + 1 / 50))
+    # with both: 1 + 1/N + d' S^-1 d (d: deviation from the centroid, S: the centred
+    # cross-product matrix), an independent form of x0'(X'X)^-1 x0
+    d = np.array([25.0, -1.0]) - cov.mean(axis=0)
+    S = (cov - cov.mean(axis=0)).T @ (cov - cov.mean(axis=0))
+    assert m.inflation(cov.mean(axis=0)) == pytest.approx(1.0)
+    assert m.inflation([25.0, -1.0]) == pytest.approx(
+        (1 + 1 / 50 + d @ np.linalg.solve(S, d)) / (1 + 1 / 50))
+    assert m.design(cov).shape == (50, 3)
+    # an unknown covariate the model uses: no prediction; without any: the training mean
+    assert np.all(np.isnan(m.predict([np.nan, -2.0])))
+    m0 = EnvironmentModel().fit(f, np.full((50, 2), np.nan))
+    assert m0.used == () and not m0.uses_temperature
+    assert m0.inflation([35.0, -1.0]) == 1.0
+    np.testing.assert_allclose(m0.predict([np.nan, np.nan]), f.mean(axis=0))
+
+
+def test_vibration_level_is_log10_of_the_rms_about_the_mean():
+    rng = np.random.default_rng(3)
+    x = np.column_stack([0.01 * rng.standard_normal(4000) + 0.3,
+                         0.03 * rng.standard_normal(4000) - 9.81])
+    ms = np.mean(np.var(x, axis=0))
+    assert vibration_level(x) == pytest.approx(0.5 * np.log10(ms), rel=1e-12)
+    assert np.isnan(vibration_level(np.zeros((0, 2)))) and np.isnan(vibration_level(np.ones((5, 2))))
 
 
 def test_alarm_debounces_and_clears():

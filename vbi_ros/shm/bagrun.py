@@ -172,7 +172,7 @@ def monitor_bag(bag_dir, config: MonitorConfig, sensors=None, temperature_topic:
 
 
 CSV_FIELDS = ("window", "t_start_s", "t_end_s", "state", "indicator", "threshold", "dof",
-              "exceeded", "alarm_since_s", "temperature_c", "n_modes")
+              "exceeded", "alarm_since_s", "temperature_c", "vibration_log10", "n_modes")
 
 
 def write_csv(run: MonitorRun, path) -> None:
@@ -186,7 +186,8 @@ def write_csv(run: MonitorRun, path) -> None:
             w.writerow([r.index, repr(r.t_start), repr(r.t_end), r.state, repr(r.indicator),
                         repr(r.threshold), r.dof, "" if r.exceeded is None else int(r.exceeded),
                         "" if r.alarm_since is None else repr(r.alarm_since),
-                        repr(r.temperature), len(r.modes)] + [repr(f) for f in tf])
+                        repr(r.temperature), repr(r.vibration), len(r.modes)]
+                       + [repr(f) for f in tf])
 
 
 def write_outputs(run: MonitorRun, out_dir) -> dict:

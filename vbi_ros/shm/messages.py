@@ -47,6 +47,7 @@ def modes_payload(result, sensors, epoch: float) -> dict:
                    "shape": list(tm.mode.shape),
                    "track": tm.track, "mac": tm.mac} for tm in result.modes],
         "temperature_c": _num(result.temperature),
+        "vibration_log10": _num(result.vibration),
         "state": result.state,
     }
 

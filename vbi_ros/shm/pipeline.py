@@ -4,7 +4,7 @@
 >>> for r in p.push("A1", t, a1) + p.push("A2", t, a2): print(r.state, r.indicator)  # doctest: +SKIP
 
 Windows (:mod:`~vbi_ros.shm.windows`) -> modes (:mod:`~vbi_ros.shm.identify`, pyOMA2) ->
-tracks (:mod:`~vbi_ros.shm.tracking`) -> temperature-compensated residuals
+tracks (:mod:`~vbi_ros.shm.tracking`) -> residuals compensated for temperature and traffic
 (:mod:`~vbi_ros.shm.compensation`) -> Hotelling T^2 and its threshold
 (:mod:`~vbi_ros.shm.indicator`) -> alarm (:mod:`~vbi_ros.shm.alarm`). The result depends
 only on the samples and the config, not on how they are chunked: the node and
@@ -20,7 +20,7 @@ from typing import Any
 import numpy as np
 
 from vbi_ros.shm.alarm import ALARM, NORMAL, TRAINING, AlarmState
-from vbi_ros.shm.compensation import TemperatureModel
+from vbi_ros.shm.compensation import EnvironmentModel, vibration_level
 from vbi_ros.shm.config import MonitorConfig
 from vbi_ros.shm.identify import Mode, band, identify
 from vbi_ros.shm.indicator import Hotelling
@@ -62,6 +62,7 @@ class WindowResult:
     dof: int                    # tracked modes in the indicator
     alarm_since: float | None   # sim time the current alarm was raised
     track_frequencies: tuple[float, ...] = ()   # Hz per track, NaN where missing
+    vibration: float = float("nan")   # log10 RMS acceleration (m/s^2) of the window
     wall_s: float = 0.0         # identification time (not part of the result's identity)
 
     @property
@@ -74,7 +75,7 @@ class WindowResult:
 
 @dataclass
 class _Training:
-    windows: list = field(default_factory=list)   # (modes, temperature, t_end): no samples
+    windows: list = field(default_factory=list)   # (modes, covariates, t_end): no samples
 
 
 class MonitorPipeline:
@@ -107,7 +108,7 @@ class MonitorPipeline:
         self.max_ahead = max(1, int(max_ahead))
         self._training = _Training()
         self.tracks: list[Track] = []
-        self.model = TemperatureModel()
+        self.model = EnvironmentModel()
         self.chart = Hotelling(config.false_alarm_rate, window_s=config.window_s)
         self.alarm = AlarmState(config.alarm_after, config.clear_after)
         self.trained = False
@@ -167,18 +168,18 @@ class MonitorPipeline:
     def _one(self, w: Window, identified=None) -> WindowResult:
         modes, wall = (identify_timed(w.data, w.fs, self.config) if identified is None
                        else identified)
-        temp = self._temperature(w)
+        cov = np.array([self._temperature(w), vibration_level(w.data)])
         self.processed += 1
         if not self.trained:
-            self._training.windows.append((modes, temp, w.t_end))
+            self._training.windows.append((modes, cov, w.t_end))
             if len(self._training.windows) >= self.config.training_windows:
                 self._train()
             return WindowResult(w.index, w.t_start, w.t_end,
-                                tuple(TrackedMode(m) for m in modes), temp, TRAINING,
-                                float("nan"), float("nan"), 0, None, (), wall)
+                                tuple(TrackedMode(m) for m in modes), float(cov[0]), TRAINING,
+                                float("nan"), float("nan"), 0, None, (), float(cov[1]), wall)
         assigned = match(modes, self.tracks, self.config)
         freqs = track_frequencies(modes, assigned, len(self.tracks))
-        return self._score(w, modes, assigned, freqs, temp, wall)
+        return self._score(w, modes, assigned, freqs, cov, wall)
 
     def _train(self) -> None:
         wins = self._training.windows
@@ -188,29 +189,30 @@ class MonitorPipeline:
             self.problem = (f"no mode was found in >= {self.config.min_presence:.0%} of the "
                             f"{len(wins)} training windows")
             return
-        rows, temps, ends = [], [], []
-        for modes, temp, t_end in wins:   # replay training in order: tracks follow as live
+        rows, covs, ends = [], [], []
+        for modes, cov, t_end in wins:   # replay training in order: tracks follow as live
             assigned = match(modes, self.tracks, self.config)
             rows.append(track_frequencies(modes, assigned, len(self.tracks)))
-            temps.append(temp)
+            covs.append(cov)
             ends.append(t_end)
-        freqs = np.array(rows)
-        self.model.fit(freqs, np.array(temps))
-        resid = np.array([self.model.residual(f, t) for f, t in zip(freqs, temps)])
+        freqs, covs = np.array(rows), np.array(covs)
+        self.model.fit(freqs, covs)
+        resid = np.array([self.model.residual(f, c) for f, c in zip(freqs, covs)])
         try:
-            self.chart.fit(resid, np.array(ends), self.model.design(np.array(temps)))
+            self.chart.fit(resid, np.array(ends), self.model.design(covs))
         except ValueError as exc:
             self.problem = str(exc)
         self._training.windows = []   # keep no raw data
 
-    def _score(self, w, modes, assigned, freqs, temp, wall) -> WindowResult:
+    def _score(self, w, modes, assigned, freqs, cov, wall) -> WindowResult:
         tm = tuple(TrackedMode(m, k, a) for m, (k, a) in zip(modes, assigned))
         if self.problem:
             t2, ucl, dof = float("nan"), float("nan"), 0
         else:
-            t2, ucl, dof = self.chart.score(self.model.residual(freqs, temp),
-                                            self.model.inflation(temp))
+            t2, ucl, dof = self.chart.score(self.model.residual(freqs, cov),
+                                            self.model.inflation(cov))
         exceeded = None if not (math.isfinite(t2) and math.isfinite(ucl)) else t2 > ucl
         state = self.alarm.update(exceeded, w.t_end)
-        return WindowResult(w.index, w.t_start, w.t_end, tm, temp, state, t2, ucl, dof,
-                            self.alarm.since, tuple(float(f) for f in freqs), wall)
+        return WindowResult(w.index, w.t_start, w.t_end, tm, float(cov[0]), state, t2, ucl,
+                            dof, self.alarm.since, tuple(float(f) for f in freqs),
+                            float(cov[1]), wall)
