@@ -66,6 +66,28 @@ def test_no_alarm_on_intact_data_and_alarm_after_the_shift(shifted):
     assert np.nanmean(f1) == pytest.approx(0.95 * 2.7, rel=0.01)
 
 
+def test_rescoring_the_published_modes_gives_the_run_s_results(shifted, tmp_path):
+    """The /vbi/shm/modes of a run (written and read back as JSON) fed to
+    process_identified reproduce every state, indicator and threshold of the run: the stages
+    after identification need nothing else (exact: JSON keeps every bit of a float)."""
+    import json
+
+    from vbi_ros.bags import load
+    from vbi_ros.shm.bagrun import write_outputs
+    from vbi_ros.shm.messages import identified_window
+    _, _, cfg, res, run = shifted
+    write_outputs(run, tmp_path / "out")
+    msgs = load(tmp_path / "out" / "monitor").topics["/vbi/shm/modes"].messages
+    again = MonitorPipeline(run.sensors, cfg)
+    got = [again.process_identified(k, *identified_window(json.loads(m)))
+           for k, m in enumerate(msgs)]
+    assert all(np.isfinite(r.vibration) for r in res)
+    for a, b in zip(res, got, strict=True):
+        assert (a.t_end, a.state, a.dof) == (b.t_end, b.state, b.dof)
+        np.testing.assert_array_equal([a.indicator, a.threshold, a.vibration],
+                                      [b.indicator, b.threshold, b.vibration])
+
+
 def test_results_do_not_depend_on_the_chunking(shifted):
     t, y, cfg, res, _ = shifted
     sel = t < 240.0 + 1e-9                       # the first 7 windows: enough to compare

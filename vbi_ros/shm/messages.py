@@ -52,6 +52,26 @@ def modes_payload(result, sensors, epoch: float) -> dict:
     }
 
 
+def identified_window(payload: dict) -> tuple:
+    """The inverse of :func:`modes_payload` for what re-scoring needs: ``(t_start, t_end,
+    modes, (temperature, vibration))`` with :class:`~vbi_ros.shm.identify.Mode` objects and
+    NaN for an unknown covariate; the input of
+    :meth:`~vbi_ros.shm.pipeline.MonitorPipeline.process_identified`.
+
+    Raises:
+        KeyError, TypeError, ValueError: not the documented JSON.
+    """
+    from vbi_ros.shm.identify import Mode
+
+    def num(x) -> float:
+        return math.nan if x is None else float(x)
+
+    modes = [Mode(float(m["frequency_hz"]), float(m["damping_ratio"]),
+                  tuple(float(v) for v in m["shape"])) for m in payload["modes"]]
+    return (float(payload["t_start"]), float(payload["t_end"]), modes,
+            (num(payload.get("temperature_c")), num(payload.get("vibration_log10"))))
+
+
 class Encoder:
     """CDR bytes of the three harness messages of a window (frame ``bridge``)."""
 

@@ -168,18 +168,45 @@ class MonitorPipeline:
     def _one(self, w: Window, identified=None) -> WindowResult:
         modes, wall = (identify_timed(w.data, w.fs, self.config) if identified is None
                        else identified)
-        cov = np.array([self._temperature(w), vibration_level(w.data)])
+        cov = (self._temperature(w), vibration_level(w.data))
+        return self.process_identified(w.index, w.t_start, w.t_end, modes, cov, wall)
+
+    def process_identified(self, index: int, t_start: float, t_end: float, modes,
+                           covariates, wall_s: float = 0.0) -> WindowResult:
+        """The stages after identification, for one window: tracking, compensation, the
+        chart and the alarm. :meth:`push` ends here; called directly it re-scores modes
+        identified elsewhere (the ``/vbi/shm/modes`` of a recorded run, with other chart
+        settings) without the samples. Windows must come in time order.
+
+        Args:
+            index, t_start, t_end: the window (sim s).
+            modes: its identified :class:`~vbi_ros.shm.identify.Mode` list.
+            covariates: (temperature deg C, vibration level log10 m/s^2), NaN if unknown
+                (:data:`~vbi_ros.shm.compensation.COVARIATES`).
+            wall_s: the identification's wall time (reported, not part of the result).
+        """
+        cov = np.asarray(covariates, dtype=float).reshape(2)
         self.processed += 1
         if not self.trained:
-            self._training.windows.append((modes, cov, w.t_end))
+            self._training.windows.append((modes, cov, t_end))
             if len(self._training.windows) >= self.config.training_windows:
                 self._train()
-            return WindowResult(w.index, w.t_start, w.t_end,
-                                tuple(TrackedMode(m) for m in modes), float(cov[0]), TRAINING,
-                                float("nan"), float("nan"), 0, None, (), float(cov[1]), wall)
+            return WindowResult(index, t_start, t_end, tuple(TrackedMode(m) for m in modes),
+                                float(cov[0]), TRAINING, float("nan"), float("nan"), 0, None,
+                                (), float(cov[1]), wall_s)
         assigned = match(modes, self.tracks, self.config)
         freqs = track_frequencies(modes, assigned, len(self.tracks))
-        return self._score(w, modes, assigned, freqs, cov, wall)
+        tm = tuple(TrackedMode(m, k, a) for m, (k, a) in zip(modes, assigned))
+        if self.problem:
+            t2, ucl, dof = float("nan"), float("nan"), 0
+        else:
+            t2, ucl, dof = self.chart.score(self.model.residual(freqs, cov),
+                                            self.model.inflation(cov))
+        exceeded = None if not (math.isfinite(t2) and math.isfinite(ucl)) else t2 > ucl
+        state = self.alarm.update(exceeded, t_end)
+        return WindowResult(index, t_start, t_end, tm, float(cov[0]), state, t2, ucl, dof,
+                            self.alarm.since, tuple(float(f) for f in freqs), float(cov[1]),
+                            wall_s)
 
     def _train(self) -> None:
         wins = self._training.windows
@@ -203,16 +230,3 @@ class MonitorPipeline:
         except ValueError as exc:
             self.problem = str(exc)
         self._training.windows = []   # keep no raw data
-
-    def _score(self, w, modes, assigned, freqs, cov, wall) -> WindowResult:
-        tm = tuple(TrackedMode(m, k, a) for m, (k, a) in zip(modes, assigned))
-        if self.problem:
-            t2, ucl, dof = float("nan"), float("nan"), 0
-        else:
-            t2, ucl, dof = self.chart.score(self.model.residual(freqs, cov),
-                                            self.model.inflation(cov))
-        exceeded = None if not (math.isfinite(t2) and math.isfinite(ucl)) else t2 > ucl
-        state = self.alarm.update(exceeded, w.t_end)
-        return WindowResult(w.index, w.t_start, w.t_end, tm, float(cov[0]), state, t2, ucl,
-                            dof, self.alarm.since, tuple(float(f) for f in freqs),
-                            float(cov[1]), wall)
