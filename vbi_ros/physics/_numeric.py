@@ -7,7 +7,7 @@ import numpy as np
 
 from vbi_ros.errors import InputError
 
-__all__ = ["GAUSS_W", "GAUSS_X", "composite_gauss", "finite", "read_csv_pairs"]
+__all__ = ["GAUSS_W", "GAUSS_X", "composite_gauss", "finite", "positive", "read_csv_pairs"]
 
 #: 8-point Gauss-Legendre nodes and weights on [-1, 1]
 GAUSS_X, GAUSS_W = np.polynomial.legendre.leggauss(8)
@@ -25,6 +25,19 @@ def finite(name: str, value) -> float:
         raise InputError(f"{name} must be a number, got {value!r}") from None
     if not math.isfinite(v):
         raise InputError(f"{name} must be finite, got {value!r}")
+    return v
+
+
+def positive(name: str, value, allow_zero: bool = False) -> float:
+    """``value`` as a finite float > 0 (>= 0 with ``allow_zero``).
+
+    Raises:
+        ValueError: one line naming ``name`` and what is allowed.
+    """
+    v = finite(name, value)
+    if v < 0 or (v == 0 and not allow_zero):
+        raise InputError(f"{name} must be finite and {'>= 0' if allow_zero else '> 0'}, "
+                         f"got {value!r}")
     return v
 
 

@@ -61,6 +61,7 @@ from vbi_ros.errors import InputError
 from vbi_ros.physics._kernel import AVAILABLE as _COMPILED
 from vbi_ros.physics._kernel import columns_sum as _columns_sum
 from vbi_ros.physics._numeric import composite_gauss
+from vbi_ros.physics._numeric import positive as _pos
 from vbi_ros.physics.modal_basis import ModalBasis
 
 __all__ = ["WhiteNoise", "Kaimal", "AmbientLoad", "kaimal_spectrum", "segment_integrals", "BLOCK"]
@@ -68,17 +69,6 @@ __all__ = ["WhiteNoise", "Kaimal", "AmbientLoad", "kaimal_spectrum", "segment_in
 #: steps per generated block: part of the definition of a realisation (a caller's windows never
 #: matter, but changing this constant changes the bits)
 BLOCK = 4096
-
-
-def _pos(name, value, allow_zero=False) -> float:
-    try:
-        v = float(value)
-    except (TypeError, ValueError):
-        raise InputError(f"{name} must be a number, got {value!r}") from None
-    if not math.isfinite(v) or v < 0 or (v == 0 and not allow_zero):
-        raise InputError(f"{name} must be finite and {'>= 0' if allow_zero else '> 0'}, "
-                         f"got {value!r}")
-    return v
 
 
 @dataclass(frozen=True)

@@ -17,6 +17,7 @@ from typing import Literal, get_args
 import numpy as np
 
 from vbi_ros.errors import InputError
+from vbi_ros.physics._numeric import positive as _pos
 from vbi_ros.physics.crack import Crack, check_position, position_tol
 from vbi_ros.physics.crack import check_depth as check_crack_depth
 from vbi_ros.physics.crack import flexibility as crack_flexibility
@@ -24,16 +25,6 @@ from vbi_ros.physics.crack import flexibility as crack_flexibility
 __all__ = ["Piece", "UniformPiece", "HaunchPiece", "TabulatedPiece", "tabulated_table",
            "SupportKind", "SUPPORT_KINDS", "Support", "SupportError", "check_support_position",
            "section_changes", "Beam"]
-
-
-def _pos(name: str, value) -> float:
-    try:
-        v = float(value)
-    except (TypeError, ValueError):
-        raise InputError(f"{name} must be a number > 0, got {value!r}") from None
-    if not (math.isfinite(v) and v > 0):
-        raise InputError(f"{name} must be a finite number > 0, got {value!r}")
-    return v
 
 
 # --------------------------------------------------------------------------------------

@@ -28,6 +28,7 @@ from typing import Any, Literal
 import numpy as np
 
 from vbi_ros.errors import InputError
+from vbi_ros.physics._numeric import positive as _pos
 
 __all__ = ["G", "TRACKS", "Wheel", "VehicleModel", "SprungMassParams", "Truck7DOFParams",
            "SPRUNG_MASS_DEFAULTS", "TRUCK7DOF_DEFAULTS", "AXLE_ROLL_FACTOR", "axle_roll_inertia",
@@ -238,14 +239,6 @@ AXLE_ROLL_FACTOR = 0.6 / 4 + 0.4 / 12
 def axle_roll_inertia(m_axle: float, track: float) -> float:
     """Default roll inertia (kg m^2) of an axle of mass ``m_axle`` (kg) and ``track`` (m)."""
     return m_axle * track**2 * AXLE_ROLL_FACTOR
-
-
-def _pos(name: str, value: float, allow_zero: bool = False) -> float:
-    value = float(value)
-    ok = value >= 0 if allow_zero else value > 0
-    if not (np.isfinite(value) and ok):
-        raise InputError(f"{name} must be finite and {'>= 0' if allow_zero else '> 0'}, got {value}")
-    return value
 
 
 class MovingForce(VehicleModel):
