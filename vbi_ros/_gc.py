@@ -4,8 +4,8 @@ A start imports ~600 modules and builds a scenario, a solver and its tables: a f
 thousand objects that live to the end of the process and no cyclic garbage, which CPython's
 collector nevertheless traverses every few hundred allocations (0.07-0.1 s of CPU of a
 ``vbi-ros simulate default``, measured with ``gc.callbacks``), and once more in the
-interpreter's final collections at exit (0.26 s, measured from the last line of a run to the
-process's end). Neither finds anything to free.
+interpreter's final collections at exit (0.31 s, from the last line of a run to the process's
+end; 0.05 s with everything frozen). Neither finds anything to free.
 
 - :func:`setup` (a context manager) holds the collector off while its block imports and
   builds, then moves everything made so far to the permanent generation (``gc.freeze``:

@@ -41,7 +41,7 @@ def _import_numba():
     hide = ("coverage" not in sys.modules
             and os.environ.get("NUMBA_JIT_COVERAGE", "0").strip() in ("", "0"))
     if hide:
-        sys.modules["coverage"] = None  # type: ignore[assignment]
+        sys.modules["coverage"] = None
     try:
         import numba
     finally:

@@ -222,11 +222,11 @@ class MonitorPipeline:
             rows.append(track_frequencies(modes, assigned, len(self.tracks)))
             covs.append(cov)
             ends.append(t_end)
-        freqs, covs = np.array(rows), np.array(covs)
-        self.model.fit(freqs, covs)
-        resid = np.array([self.model.residual(f, c) for f, c in zip(freqs, covs)])
+        freqs, x = np.array(rows), np.array(covs)
+        self.model.fit(freqs, x)
+        resid = np.array([self.model.residual(f, c) for f, c in zip(freqs, x)])
         try:
-            self.chart.fit(resid, np.array(ends), self.model.design(covs))
+            self.chart.fit(resid, np.array(ends), self.model.design(x))
         except ValueError as exc:
             self.problem = str(exc)
         self._training.windows = []   # keep no raw data
