@@ -60,6 +60,7 @@ import numpy as np
 
 from vbi_ros.errors import InputError
 from vbi_ros.physics._numeric import finite as _finite
+from vbi_ros.physics._numeric import positive as _positive
 from vbi_ros.physics._numeric import read_csv_pairs
 from vbi_ros.physics.beam import Beam, HaunchPiece, Piece, Support, TabulatedPiece, UniformPiece
 from vbi_ros.physics.modal_basis import ModalBasis
@@ -124,9 +125,7 @@ def scale_modes(modes: ModalBasis, ratio: float) -> ModalBasis:
     Raises:
         ValueError: ``ratio`` not finite and > 0.
     """
-    r = _finite("modulus ratio", ratio)
-    if r <= 0:
-        raise InputError(f"modulus ratio must be > 0, got {ratio!r}")
+    r = _positive("modulus ratio", ratio)
     if isinstance(modes, _ScaledModes):
         return _ScaledModes(modes.base, modes.ratio * r)
     return _ScaledModes(modes, r)
@@ -140,9 +139,7 @@ def scale_beam(beam: Beam, ratio: float, scale_springs: bool = False) -> Beam:
     Raises:
         ValueError: ``ratio`` not finite and > 0.
     """
-    r = _finite("modulus ratio", ratio)
-    if r <= 0:
-        raise InputError(f"modulus ratio must be > 0, got {ratio!r}")
+    r = _positive("modulus ratio", ratio)
     pieces: list[Piece] = []
     for p in beam.pieces:
         if isinstance(p, UniformPiece):
