@@ -4,7 +4,7 @@ import pytest
 
 pytest.importorskip("rclpy")
 
-from vbi_ros.ros.flow import FlowGate, per_chunk, use_fast_heartbeats  # noqa: E402
+from vbi_ros.ros.flow import FlowGate, all_acked, per_chunk, use_fast_heartbeats  # noqa: E402
 
 
 class FakePub:
@@ -15,6 +15,27 @@ class FakePub:
     def wait_for_all_acked(self, timeout):
         self.waits.append(timeout.nanoseconds)
         return self.acked
+
+
+class DeadSubscriberPub(FakePub):
+    """A publisher whose subscriber died: every wait runs its whole timeout."""
+
+    def wait_for_all_acked(self, timeout):
+        import time
+        time.sleep(timeout.nanoseconds / 1e9)
+        return super().wait_for_all_acked(timeout)
+
+
+def test_all_acked_waits_at_most_its_timeout_in_all_not_per_publisher():
+    pubs = [DeadSubscriberPub() for _ in range(5)]
+    assert all_acked(pubs, 0.2) is False
+    waits = [w for p in pubs for w in p.waits]
+    assert len(waits) == 5                       # every publisher is still asked
+    assert sum(waits) <= 0.2e9 and waits[0] > 0.15e9   # one budget, spent by the first
+    live = [FakePub() for _ in range(3)]
+    for p in live:
+        p.acked = True
+    assert all_acked(live, 1.0) is True
 
 
 def test_gate_holds_before_history_overflows_and_releases_on_ack():

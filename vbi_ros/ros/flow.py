@@ -69,6 +69,22 @@ def _is_our_profile(path: Path) -> bool:
         return False
 
 
+def all_acked(publishers, timeout_s: float) -> bool:
+    """Wait until every subscriber of every publisher acknowledged everything it was sent,
+    at most ``timeout_s`` in all (not per publisher: a subscriber that died unannounced keeps
+    its writers unacknowledged until DDS notices, ~20 s, and a node stopping with ten such
+    publishers would otherwise wait ten timeouts). True when all were acknowledged."""
+    import time
+
+    from rclpy.duration import Duration
+    deadline = time.monotonic() + max(timeout_s, 0.0)
+    ok = True
+    for pub in publishers:
+        left = max(deadline - time.monotonic(), 0.0)
+        ok = pub.wait_for_all_acked(Duration(nanoseconds=int(left * 1e9))) and ok
+    return ok
+
+
 def per_chunk(rate_hz: float, chunk_s: float) -> int:
     """Most messages of a ``rate_hz`` stream in ``chunk_s`` seconds of sim time."""
     return int(math.ceil(rate_hz * chunk_s)) + 1

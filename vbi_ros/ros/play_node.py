@@ -19,13 +19,12 @@ import sys
 import time
 
 import rclpy
-from rclpy.duration import Duration
 from rclpy.node import Node
 from rosgraph_msgs.msg import Clock
 
 from vbi_ros.bags.playback import CLOCK_TOPIC, add_play_arguments, plan
 from vbi_ros.errors import VbiError
-from vbi_ros.ros.flow import FlowGate, use_fast_heartbeats
+from vbi_ros.ros.flow import FlowGate, all_acked, use_fast_heartbeats
 from vbi_ros.ros.interfaces import get_message
 from vbi_ros.ros.process import report_failure, run_node
 from vbi_ros.ros.qos import qos_from_dict
@@ -96,7 +95,8 @@ class PlayerNode(Node):
         return False
 
     def drained(self, timeout_s: float = 10.0) -> bool:
-        return all(p.wait_for_all_acked(Duration(seconds=timeout_s)) for p in self.pubs.values())
+        """Every subscriber acknowledged what was played (waits at most ``timeout_s`` in all)."""
+        return all_acked(self.pubs.values(), timeout_s)
 
 
 def play(node: PlayerNode, rate: float, stop) -> int:

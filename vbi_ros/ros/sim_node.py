@@ -39,7 +39,7 @@ from std_msgs.msg import String
 from std_srvs.srv import Trigger
 
 from vbi_ros.errors import ConfigError
-from vbi_ros.ros.flow import FlowGate, per_chunk, use_fast_heartbeats
+from vbi_ros.ros.flow import FlowGate, all_acked, per_chunk, use_fast_heartbeats
 from vbi_ros.ros.interfaces import as_number, declare_number, get_message, string_list_parameter
 from vbi_ros.ros.process import run_node
 from vbi_ros.ros.qos import qos_from_dict
@@ -420,13 +420,10 @@ class SimNode(Node):
         return all(pub.get_subscription_count() >= n for pub in pubs)
 
     def drained(self, timeout_s: float = 5.0) -> bool:
-        """Wait until every reliable subscriber acknowledged what was published."""
-        from rclpy.duration import Duration
-        ok = True
+        """Wait until every reliable subscriber acknowledged what was published (at most
+        ``timeout_s`` in all)."""
         extra = [self.marker_pub] if self.markers is not None else []
-        for pub in [*self.pubs.values(), self.gt_pub, self.diag_pub, *extra]:
-            ok &= pub.wait_for_all_acked(Duration(seconds=timeout_s))
-        return ok
+        return all_acked([*self.pubs.values(), self.gt_pub, self.diag_pub, *extra], timeout_s)
 
 
 def _parse_cli(argv):
