@@ -67,16 +67,24 @@ def test_pieces_keep_each_topic_in_time_order_whatever_the_chunks(tmp_path, comp
             np.testing.assert_array_equal(got[name][field], arr)
     texts = read_strings_topic(index, "/vbi/ground_truth")
     assert [x[1] for x in texts] == list(full.topics["/vbi/ground_truth"].messages)
+    # a std_msgs/String topic streams in the same pass, as texts in log-time order
+    pieces = [p["/vbi/ground_truth"] for p in iter_chunks(index, names + ["/vbi/ground_truth"])
+              if "/vbi/ground_truth" in p]
+    assert all(dec is None for dec, _ in pieces)
+    assert sum((f["text"] for _, f in pieces), []) == [x[1] for x in texts]
+    np.testing.assert_array_equal(np.concatenate([f["log_time"] for _, f in pieces]),
+                                  full.topics["/vbi/ground_truth"].log_time)
 
 
-def test_a_variable_layout_topic_or_a_missing_one_is_one_clear_error(tmp_path):
-    fs = 50.0
-    y = modal_response(fs, 10.0, [2.7], [0.01], seed=3)
-    bag = accel_bag(tmp_path / "b", np.arange(len(y)) / fs, y.repeat(3, axis=1),
-                    truths=[(0.0, truth([2.7]))])
-    index = index_bag(bag)
+def test_a_variable_layout_topic_or_a_missing_one_is_one_clear_error():
+    from pathlib import Path
+    bag_dir = Path(__file__).parents[2] / SAMPLES / "ex1_3cracks"
+    index = index_bag(bag_dir)
+    other = [n for n, t in index.topics.items()
+             if t.type not in LAYOUTS and t.type != "std_msgs/msg/String"]
+    assert other, index.topics
     with pytest.raises(BagError, match="not a fixed-layout type"):
-        list(iter_chunks(index, ["/vbi/ground_truth"]))
+        list(iter_chunks(index, other[:1]))
     with pytest.raises(BagError, match="no topic /nope"):
         list(iter_chunks(index, ["/nope"]))
 

@@ -33,6 +33,7 @@ from vbi_ros.errors import BagError
 __all__ = ["TopicInfo", "BagIndex", "index_bag", "iter_chunks", "read_strings_topic"]
 
 _MSG_HEAD = 1 + 8 + 2 + 4 + 8 + 8     # opcode, length, channel, sequence, log, publish time
+STRING = "std_msgs/msg/String"
 
 
 @dataclass
@@ -167,7 +168,9 @@ def _chunk_records(fh, ci) -> bytes:
 def iter_chunks(index: BagIndex, topics) -> Iterator[dict]:
     """Pieces of the wanted topics in time order: each a mapping topic -> (decoder, decoded
     fields of its messages in one chunk: ``stamp_ns`` int64 and each float group (n, k), as
-    :meth:`FixedEncoder.decode`, plus ``log_time`` int64 ns), log-time ordered. Pieces come
+    :meth:`FixedEncoder.decode`, plus ``log_time`` int64 ns), log-time ordered. A
+    ``std_msgs/msg/String`` topic (variable size: the traffic log) comes as (None,
+    ``{"log_time", "text": [str, ...]}``), so it is read in the same pass. Pieces come
     in the order of their first log time, so each topic's messages arrive in log-time order
     whatever mix of topics and time spans the chunks hold; a chunk is read once per topic
     it holds (the last one is kept). Chunks without a wanted topic are not read.
@@ -181,7 +184,7 @@ def iter_chunks(index: BagIndex, topics) -> Iterator[dict]:
         t = index.topics.get(name)
         if t is None:
             raise BagError(f"{index.path}: no topic {name}")
-        if t.type not in LAYOUTS:
+        if t.type not in LAYOUTS and t.type != STRING:
             raise BagError(f"{index.path}: {name} is {t.type}, not a fixed-layout type")
     decoders: dict[str, FixedEncoder] = {}
     for p in index.files:
@@ -211,6 +214,9 @@ def iter_chunks(index: BagIndex, topics) -> Iterator[dict]:
                 order = np.argsort(log, kind="stable")
                 log, off = log[order], off[order]
                 name = cids[c]
+                if index.topics[name].type == STRING:
+                    yield {name: (None, {"log_time": log, "text": _texts(p, name, recs, off)})}
+                    continue
                 dec = decoders.get(name)
                 if dec is None:
                     n0 = int.from_bytes(recs[off[0] + 1:off[0] + 9].tobytes(), "little")
@@ -230,6 +236,20 @@ def iter_chunks(index: BagIndex, topics) -> Iterator[dict]:
                 fields = dec.decode(recs[(off[:, None] + _MSG_HEAD + np.arange(dec.size))])
                 fields["log_time"] = log
                 yield {name: (dec, fields)}
+
+
+def _texts(path, name, recs: np.ndarray, offsets: np.ndarray) -> list[str]:
+    """The std_msgs/String texts of the message records at ``offsets`` of a chunk."""
+    out = []
+    for off in offsets.tolist():
+        if recs[off] != 0x05 or off + _MSG_HEAD > len(recs):
+            raise BagError(f"{path}: {name}: a message index points at no message")
+        n = int.from_bytes(recs[off + 1:off + 9].tobytes(), "little")
+        try:
+            out.append(decode_string(recs[off + _MSG_HEAD:off + 9 + n].tobytes()))
+        except ValueError as exc:
+            raise BagError(f"{path}: {name}: {exc}") from None
+    return out
 
 
 def read_strings_topic(index: BagIndex, topic: str) -> list[tuple[int, str]]:

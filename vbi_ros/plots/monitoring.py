@@ -132,15 +132,23 @@ def stream_monitoring_bag(bag_dir, accel_id: str | None = None):
     aid = _pick_accel(idx.path, accels, accel_id)
     primary = load_contract().topics["bridge_accel"].primary.path
     numeric = [t for t in (STATE, accels[aid].name) if t in idx.topics and idx.topics[t].count]
-    parts: dict[str, list] = {t: [] for t in numeric}
+    # the traffic log is in every chunk: read in the same pass (the ground truth's few
+    # messages are in few chunks: read_strings_topic below reads only those)
+    traffic = [TRAFFIC] if TRAFFIC in idx.topics and idx.topics[TRAFFIC].count else []
+    parts: dict[str, list] = {t: [] for t in numeric + traffic}
     decoders: dict = {}
-    for piece in iter_chunks(idx, numeric) if numeric else ():
+    for piece in iter_chunks(idx, numeric + traffic) if numeric or traffic else ():
         for name, (dec, f) in piece.items():
+            if name == TRAFFIC:
+                parts[name] += zip(f["log_time"].tolist(), f["text"])
+                continue
             decoders[name] = dec
             parts[name].append((f["log_time"], f["stamp_ns"],
                                 f["vector"] if name == STATE else dec.component(f, primary)))
     topics: dict = {}
     for name, rows in parts.items():
+        if name == TRAFFIC:
+            continue
         info = idx.topics[name]
         log, stamp_ns, val = (np.concatenate([r[i] for r in rows]) for i in range(3))
         stamp = stamp_ns / 1e9
@@ -151,7 +159,7 @@ def stream_monitoring_bag(bag_dir, accel_id: str | None = None):
     for name in (TRUTH, TRAFFIC):
         if name in idx.topics:
             info = idx.topics[name]
-            texts = read_strings_topic(idx, name)
+            texts = parts[name] if name in parts else read_strings_topic(idx, name)
             log = np.array([lt for lt, _ in texts], dtype=np.int64)
             topics[name] = Series(name, info.type, info.key, info.ids, log, np.zeros(0),
                                   np.zeros(0), {}, None, [s for _, s in texts], None)
