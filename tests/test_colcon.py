@@ -22,6 +22,7 @@ import sys
 from pathlib import Path
 
 import pytest
+from fresh_python import run_python
 
 pytest.importorskip("colcon_core")
 pytest.importorskip("colcon_ros")
@@ -90,10 +91,7 @@ def test_ros2_run_sim_node_from_the_workspace(workspace, tmp_path):
         "        if f == 'sim_node' and os.access(os.path.join(d, f), os.X_OK)]\n"
         "assert len(hits) == 1, hits\n"
         "print(hits[0])\n")
-    out = subprocess.run([sys.executable, "-c", resolve], env=env, capture_output=True,
-                         text=True, cwd="/")
-    assert out.returncode == 0, out.stderr
-    exe = Path(out.stdout.strip())
+    exe = Path(run_python(resolve, env=env, cwd="/").strip())
     assert exe == prefix / "lib" / "vbi_ros" / "sim_node"
     where = subprocess.run(["python3", "-c", "import vbi_ros; print(vbi_ros.__file__)"],
                            env=env, capture_output=True, text=True, cwd="/")

@@ -4,10 +4,9 @@ from __future__ import annotations
 
 import gc
 import os
-import subprocess
-import sys
 
 import pytest
+from fresh_python import run_python
 
 from vbi_ros import _gc
 
@@ -66,11 +65,9 @@ def test_quick_exit_skips_the_final_collections(opt_out):
     env = {k: v for k, v in os.environ.items() if k != "VBI_ROS_GC"}
     if opt_out:
         env["VBI_ROS_GC"] = "default"
-    run = subprocess.run([sys.executable, "-c", EXIT], env=env, capture_output=True,
-                         text=True, timeout=60)
-    assert run.returncode == 0, run.stderr
+    out = run_python(EXIT, env=env, timeout=60)
     # the interpreter's final collection finalises the cycle unless everything is frozen
-    assert run.stdout == ("collected\n" if opt_out else "")
+    assert out == ("collected\n" if opt_out else "")
 
 
 def test_the_command_registers_quick_exit(monkeypatch, capsys):

@@ -8,6 +8,7 @@ import sys
 import textwrap
 
 import pytest
+from fresh_python import run_python
 
 from vbi_ros import _jit
 
@@ -87,8 +88,6 @@ def test_numba_is_imported_without_coverage_unless_its_report_is_on(jit_coverage
            if k not in ("NUMBA_JIT_COVERAGE", "COV_CORE_SOURCE", "COVERAGE_PROCESS_START")}
     if jit_coverage:
         env["NUMBA_JIT_COVERAGE"] = jit_coverage
-    run = subprocess.run([sys.executable, "-c", COVERAGE], env=env, capture_output=True,
-                         text=True, timeout=120)
-    assert run.returncode == 0, run.stderr
+    out = run_python(COVERAGE, env=env, timeout=120)
     # hidden during numba's import only: importing coverage afterwards works
-    assert run.stdout.split() == [imported, "Coverage"]
+    assert out.split() == [imported, "Coverage"]

@@ -11,11 +11,11 @@ the modules listed in ``OPTIONAL`` and only lazily.
 from __future__ import annotations
 
 import ast
-import subprocess
 import sys
 from pathlib import Path
 
 import pytest
+from fresh_python import run_python
 
 PKG = Path(__file__).resolve().parents[1] / "vbi_ros"
 # rank of each part; shared helpers (errors, _yaml, _malloc, _gc, _files, _cache, _jit, the preset files'
@@ -122,10 +122,8 @@ print("ok", sum(info["messages"].values()))
 
 def test_physics_sim_and_bags_run_without_ros():
     small = Path(__file__).resolve().parent / "data" / "small.yaml"
-    run = subprocess.run([sys.executable, "-c", BLOCK_ROS, ",".join(sorted(ROS_PACKAGES)),
-                          str(small)], capture_output=True, text=True, timeout=300)
-    assert run.returncode == 0, run.stderr[-3000:]
-    assert run.stdout.startswith("ok ")
+    out = run_python(BLOCK_ROS, ",".join(sorted(ROS_PACKAGES)), small, timeout=300)
+    assert out.startswith("ok ")
 
 
 # ----------------------------------------------------------------------------- third party

@@ -2,10 +2,10 @@
 from __future__ import annotations
 
 import os
-import subprocess
 import sys
 
 import pytest
+from fresh_python import run_python
 
 CODE = ("import vbi_ros.sim.simulation, vbi_ros.bags.headless\n"
         "from vbi_ros import _malloc\n"
@@ -15,10 +15,7 @@ CODE = ("import vbi_ros.sim.simulation, vbi_ros.bags.headless\n"
 
 def _run(env_extra: dict) -> list[str]:
     env = {k: v for k, v in os.environ.items() if k != "VBI_ROS_MALLOC"}
-    run = subprocess.run([sys.executable, "-c", CODE], env={**env, **env_extra},
-                         capture_output=True, text=True, timeout=120)
-    assert run.returncode == 0, run.stderr
-    return run.stdout.split()
+    return run_python(CODE, env={**env, **env_extra}, timeout=120).split()
 
 
 @pytest.mark.skipif(not sys.platform.startswith("linux"), reason="glibc only")

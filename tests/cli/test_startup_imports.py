@@ -8,10 +8,9 @@ registry pulling in the signal chains and numba through the budget) once made `-
 from __future__ import annotations
 
 import json
-import subprocess
-import sys
 
 import pytest
+from fresh_python import run_python
 
 HEAVY = ("numpy", "numba", "scipy", "pydantic", "rclpy", "yaml", "matplotlib")
 
@@ -29,6 +28,5 @@ print(json.dumps(sorted({{m.split('.')[0] for m in sys.modules}} & set({heavy!r}
 
 @pytest.mark.parametrize("argv", [["--help"], ["scenario", "list"]], ids=" ".join)
 def test_light_commands_import_no_numerical_stack(argv):
-    out = subprocess.run([sys.executable, "-c", PROBE.format(argv=argv, heavy=HEAVY)],
-                         capture_output=True, text=True, check=True).stdout
+    out = run_python(PROBE.format(argv=argv, heavy=HEAVY))
     assert json.loads(out.strip().splitlines()[-1]) == []

@@ -2,10 +2,8 @@
 import are scipy.linalg.lapack's own functions (same object, same bits)."""
 from __future__ import annotations
 
-import subprocess
-import sys
-
 import numpy as np
+from fresh_python import run_python
 
 from vbi_ros.physics import _lapack
 
@@ -30,7 +28,4 @@ def test_loading_it_does_not_import_scipy_linalg():
             "lu, piv, x, info = _lapack.dgesv([[2.0, 1.0], [1.0, 3.0]], [3.0, 4.0])\n"
             "assert info == 0 and abs(x[0] - 1) < 1e-15 and abs(x[1] - 1) < 1e-15, x\n"
             "print('scipy.linalg' in sys.modules)\n")
-    run = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
-                         timeout=120)
-    assert run.returncode == 0, run.stderr
-    assert run.stdout.strip() == "False"
+    assert run_python(code, timeout=120).strip() == "False"

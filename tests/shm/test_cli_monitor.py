@@ -6,6 +6,7 @@ import sys
 
 import numpy as np
 import pytest
+from fresh_python import run_python
 from outputs import outputs_bag
 from synth import accel_bag, modal_response, truth
 
@@ -127,7 +128,4 @@ def test_without_the_shm_extra_monitor_says_so_and_score_still_works(small_bag, 
     out = outputs_bag(tmp_path / "o", [{"t_start": 0.0, "t_end": 10.0, "freqs": [2.7],
                                         "level": 0, "state": "normal"}],
                       [(0.0, truth([2.7]))])
-    run = subprocess.run([sys.executable, "-c", BLOCK, "score", str(out)],
-                         capture_output=True, text=True)
-    assert run.returncode == 0, run.stderr
-    assert "2.7000" in run.stdout
+    assert "2.7000" in run_python(BLOCK, "score", out)

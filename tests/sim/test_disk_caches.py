@@ -4,12 +4,11 @@ scipy modules that compute them; keys change with the inputs and the code; damag
 or missing entries are recomputed; ``VBI_ROS_CACHE_DIR=off`` turns it off."""
 from __future__ import annotations
 
-import subprocess
-import sys
 from pathlib import Path
 
 import numpy as np
 import pytest
+from fresh_python import run_python
 
 from vbi_ros import _cache
 from vbi_ros.physics.roughness import RoadProfile
@@ -121,8 +120,5 @@ def test_a_warm_run_imports_no_modal_or_road_solvers(tmp_path):
     env = {"VBI_ROS_CACHE_DIR": str(tmp_path / "cache"), "PATH": "/usr/bin:/bin"}
     outs = []
     for _ in range(2):   # the first run fills the cache
-        run = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True,
-                             text=True)
-        assert run.returncode == 0, run.stderr
-        outs.append(run.stdout.strip())
+        outs.append(run_python(code, env=env).strip())
     assert outs[0] != "none" and outs[1] == "none", outs

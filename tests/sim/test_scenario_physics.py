@@ -8,11 +8,10 @@ import dataclasses
 import inspect
 import math
 import random
-import subprocess
-import sys
 
 import numpy as np
 import pytest
+from fresh_python import run_python
 from scipy.integrate import quad
 
 from vbi_ros.physics import beam as pb
@@ -82,9 +81,7 @@ def test_a_physics_default_edit_reaches_the_scenario_and_its_schema():
         "d = sc.json_schema()['$defs']\n"
         "print(t.body_mass, s.k, d['Truck7DOF']['properties']['body_mass']['default'],\n"
         "      d['SDOFVehicle']['properties']['k']['default'])\n")
-    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
-                         check=True).stdout.split()
-    assert out == ["1234.5", "750000.0", "1234.5", "750000.0"]
+    assert run_python(code).split() == ["1234.5", "750000.0", "1234.5", "750000.0"]
 
 
 def test_axle_roll_factor_is_the_physics_rule(monkeypatch):
@@ -487,9 +484,7 @@ def test_the_budget_imports_no_modal_solver():
             "budget.estimate(sc.load_scenario('paper-ex3-3cracks'))\n"
             "print(sorted(m for m in ('vbi_ros.physics.exact', 'vbi_ros.physics.fe',\n"
             "                         'scipy.sparse', 'scipy.optimize') if m in sys.modules))\n")
-    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
-                         check=True).stdout.strip()
-    assert out == "[]"
+    assert run_python(code).strip() == "[]"
 
 
 # ------------------------------------------------------------------------------ damage depths

@@ -3,11 +3,9 @@ a run's path. The compiled sosfilt must give scipy's bits; the cached designs mu
 designs, from a cold and from a warm cache."""
 from __future__ import annotations
 
-import subprocess
-import sys
-
 import numpy as np
 import pytest
+from fresh_python import run_python
 from scipy import signal as scipy_signal
 
 from vbi_ros.sim import _signal
@@ -76,7 +74,5 @@ def test_a_run_with_a_warm_cache_does_not_import_scipy_signal(cache):
             "print('scipy.signal' in sys.modules, 'scipy.stats' in sys.modules)\n")
     env = {"VBI_ROS_CACHE_DIR": str(cache), "PATH": "/usr/bin:/bin"}
     for _ in range(2):   # the first run fills the cache
-        run = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True,
-                             text=True)
-        assert run.returncode == 0, run.stderr
-    assert run.stdout.split() == ["False", "False"]
+        out = run_python(code, env=env)
+    assert out.split() == ["False", "False"]
