@@ -242,7 +242,7 @@ def _texts(path, name, recs: np.ndarray, offsets: np.ndarray) -> list[str]:
     """The std_msgs/String texts of the message records at ``offsets`` of a chunk."""
     out = []
     for off in offsets.tolist():
-        if recs[off] != 0x05 or off + _MSG_HEAD > len(recs):
+        if off + _MSG_HEAD > len(recs) or recs[off] != 0x05:
             raise BagError(f"{path}: {name}: a message index points at no message")
         n = int.from_bytes(recs[off + 1:off + 9].tobytes(), "little")
         try:

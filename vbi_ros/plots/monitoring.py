@@ -135,20 +135,19 @@ def stream_monitoring_bag(bag_dir, accel_id: str | None = None):
     # the traffic log is in every chunk: read in the same pass (the ground truth's few
     # messages are in few chunks: read_strings_topic below reads only those)
     traffic = [TRAFFIC] if TRAFFIC in idx.topics and idx.topics[TRAFFIC].count else []
-    parts: dict[str, list] = {t: [] for t in numeric + traffic}
+    parts: dict[str, list] = {t: [] for t in numeric}
+    texts: dict[str, list] = {t: [] for t in traffic}     # (log time ns, text)
     decoders: dict = {}
     for piece in iter_chunks(idx, numeric + traffic) if numeric or traffic else ():
         for name, (dec, f) in piece.items():
-            if name == TRAFFIC:
-                parts[name] += zip(f["log_time"].tolist(), f["text"])
+            if dec is None:   # a std_msgs/String topic
+                texts[name] += zip(f["log_time"].tolist(), f["text"])
                 continue
             decoders[name] = dec
             parts[name].append((f["log_time"], f["stamp_ns"],
                                 f["vector"] if name == STATE else dec.component(f, primary)))
     topics: dict = {}
     for name, rows in parts.items():
-        if name == TRAFFIC:
-            continue
         info = idx.topics[name]
         log, stamp_ns, val = (np.concatenate([r[i] for r in rows]) for i in range(3))
         stamp = stamp_ns / 1e9
@@ -159,9 +158,9 @@ def stream_monitoring_bag(bag_dir, accel_id: str | None = None):
     for name in (TRUTH, TRAFFIC):
         if name in idx.topics:
             info = idx.topics[name]
-            texts = parts[name] if name in parts else read_strings_topic(idx, name)
-            log = np.array([lt for lt, _ in texts], dtype=np.int64)
+            rows = texts[name] if name in texts else read_strings_topic(idx, name)
+            log = np.array([lt for lt, _ in rows], dtype=np.int64)
             topics[name] = Series(name, info.type, info.key, info.ids, log, np.zeros(0),
-                                  np.zeros(0), {}, None, [s for _, s in texts], None)
+                                  np.zeros(0), {}, None, [s for _, s in rows], None)
     return BagData(idx.path, topics, idx.ground_truth, {}, idx.custom_data, idx.metadata,
                    idx.sim_epoch)
